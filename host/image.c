@@ -1,0 +1,94 @@
+/* image.c - the capture sink and PNG output. */
+#include "image.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <stb/stb_image_write.h>
+
+static int img_begin(void *user, uint16_t w, uint16_t h, shade_format f)
+{
+    host_image *img = user;
+    const size_t bytes = (size_t)w * h * shade_format_bytes(f);
+    if (!img->pixels || img->width != w || img->height != h || img->format != f) {
+        free(img->pixels);
+        img->pixels = malloc(bytes ? bytes : 1);
+        if (!img->pixels)
+            return 1;
+    }
+    memset(img->pixels, 0, bytes);
+    img->width = w;
+    img->height = h;
+    img->format = f;
+    img->rows_written = 0;
+    img->row_errors = 0;
+    img->frame_done = 0;
+    return 0;
+}
+
+static int img_row(void *user, uint16_t y, const uint8_t *px, uint16_t w)
+{
+    host_image *img = user;
+    if (y != img->rows_written || w != img->width || y >= img->height) {
+        img->row_errors++;
+        return 1;
+    }
+    const size_t stride = (size_t)w * shade_format_bytes(img->format);
+    memcpy(img->pixels + stride * y, px, stride);
+    img->rows_written++;
+    return 0;
+}
+
+static int img_end(void *user)
+{
+    host_image *img = user;
+    img->frame_done = 1;
+    return img->rows_written == img->height ? 0 : 1;
+}
+
+shade_sink image_sink(host_image *img)
+{
+    const shade_sink s = {img, img_begin, img_row, img_end};
+    return s;
+}
+
+void image_free(host_image *img)
+{
+    free(img->pixels);
+    memset(img, 0, sizeof *img);
+}
+
+void image_rgb(const host_image *img, uint32_t x, uint32_t y, uint8_t rgb[3])
+{
+    const size_t i = (size_t)y * img->width + x;
+    if (img->format == SHADE_GRAY8) {
+        rgb[0] = rgb[1] = rgb[2] = img->pixels[i];
+    } else if (img->format == SHADE_RGB565) {
+        const uint32_t v = (uint32_t)img->pixels[2 * i] << 8 | img->pixels[2 * i + 1];
+        const uint32_t r = v >> 11, g = (v >> 5) & 63u, b = v & 31u;
+        rgb[0] = (uint8_t)(r << 3 | r >> 2);
+        rgb[1] = (uint8_t)(g << 2 | g >> 4);
+        rgb[2] = (uint8_t)(b << 3 | b >> 2);
+    } else {
+        memcpy(rgb, img->pixels + 3 * i, 3);
+    }
+}
+
+int image_write_rgb_png(const char *path, uint32_t w, uint32_t h, const uint8_t *rgb)
+{
+    return stbi_write_png(path, (int)w, (int)h, 3, rgb, (int)(3 * w)) ? 0 : -1;
+}
+
+int image_write_png(const host_image *img, const char *path)
+{
+    if (img->format == SHADE_GRAY8)
+        return stbi_write_png(path, img->width, img->height, 1, img->pixels, img->width) ? 0 : -1;
+    uint8_t *rgb = malloc((size_t)img->width * img->height * 3u);
+    if (!rgb)
+        return -1;
+    for (uint32_t y = 0; y < img->height; y++)
+        for (uint32_t x = 0; x < img->width; x++)
+            image_rgb(img, x, y, rgb + 3 * ((size_t)y * img->width + x));
+    const int r = image_write_rgb_png(path, img->width, img->height, rgb);
+    free(rgb);
+    return r;
+}

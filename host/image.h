@@ -1,0 +1,29 @@
+/* image.h - an in-memory image that is also a row sink (the display simulator's frame store
+ * on a host, and the tests' capture), and PNG output through stb_image_write. */
+#ifndef SCANSHADE_HOST_IMAGE_H
+#define SCANSHADE_HOST_IMAGE_H
+
+#include "scanshade/sink.h"
+
+typedef struct host_image {
+    uint16_t width, height;
+    shade_format format;
+    uint8_t *pixels;        /* width * height * bytes per pixel, in the frame's format */
+    uint32_t rows_written;  /* rows received in this frame */
+    uint32_t row_errors;    /* rows out of order, repeated, or of the wrong width */
+    int frame_done;
+} host_image;
+
+/* A sink that stores the frame in `img` (allocated at begin_frame). */
+shade_sink image_sink(host_image *img);
+void image_free(host_image *img);
+
+/* Pixel (x, y) as 8-bit r, g, b (gray8 repeats its value; RGB565 expands by bit replication). */
+void image_rgb(const host_image *img, uint32_t x, uint32_t y, uint8_t rgb[3]);
+
+/* Writes the image as an RGB PNG (gray8 as a gray PNG). Returns 0 on success. */
+int image_write_png(const host_image *img, const char *path);
+/* Writes an 8-bit RGB buffer as PNG. */
+int image_write_rgb_png(const char *path, uint32_t w, uint32_t h, const uint8_t *rgb);
+
+#endif

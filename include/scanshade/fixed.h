@@ -1,0 +1,90 @@
+/* scanshade/fixed.h - fixed-point formats and the integer arithmetic every stage uses.
+ *
+ * Every quantity names its format: qA_B means A integer bits (sign included) and B fraction
+ * bits, so a q16_16 value v stands for v / 65536.
+ *
+ *   shade_q16     int32  q16_16  model and eye coordinates, matrix elements, scalars
+ *   normals       int16  q2_14   unit vectors (components in [-1, 1])
+ *   screen x, y   int32  q28_4   1/16 pixel; pixel centres at +8 (x + 1/2)
+ *   depth         int32  q2_30   near / (-z_eye), 1 at the near plane, falls towards 0
+ *   intensities   q8_8 per vertex, q8_16 while stepping: display units, 255 = full scale
+ *
+ * Rounding, said once: shade_round_shift() and shade_div_round() round to nearest with
+ * halves away from zero; shade_asr() is a floor (an arithmetic shift written so that it never
+ * depends on how the platform shifts a negative number). Left shifts of values that may be
+ * negative are written as multiplications, which C defines.
+ */
+#ifndef SCANSHADE_FIXED_H
+#define SCANSHADE_FIXED_H
+
+#include <stdint.h>
+
+typedef int32_t shade_q16;
+
+#define SHADE_ONE_Q16 65536
+#define SHADE_ONE_Q14 16384
+#define SHADE_ONE_Q30 (INT32_C(1) << 30)
+
+typedef struct shade_vec3 { shade_q16 x, y, z; } shade_vec3;        /* q16_16 */
+typedef struct shade_vec3_q14 { int16_t x, y, z; } shade_vec3_q14;  /* q2_14, unit */
+
+/* Floor of v / 2^s for any sign, 0 <= s < 32 (GCC and Clang compile it to one shift). */
+static inline int32_t shade_asr(int32_t v, unsigned s)
+{
+    return v >= 0 ? (int32_t)((uint32_t)v >> s) : (int32_t)~((uint32_t)~v >> s);
+}
+
+static inline int64_t shade_asr64(int64_t v, unsigned s)
+{
+    return v >= 0 ? (int64_t)((uint64_t)v >> s) : (int64_t)~((uint64_t)~v >> s);
+}
+
+/* v / 2^s rounded to nearest, halves away from zero; 1 <= s < 63. */
+static inline int64_t shade_round_shift(int64_t v, unsigned s)
+{
+    const uint64_t half = UINT64_C(1) << (s - 1);
+    return v >= 0 ? (int64_t)(((uint64_t)v + half) >> s)
+                  : -(int64_t)(((uint64_t)(-(v + 1)) + 1 + half) >> s);
+}
+
+/* n / d rounded to nearest, halves away from zero; d > 0 and |n| < 2^62. */
+static inline int64_t shade_div_round(int64_t n, int64_t d)
+{
+    return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
+}
+
+/* Saturate a 64-bit intermediate to int32. */
+static inline int32_t shade_sat32(int64_t v)
+{
+    return v > INT32_MAX ? INT32_MAX : v < INT32_MIN ? INT32_MIN : (int32_t)v;
+}
+
+/* q16_16 product and quotient, rounded to nearest and saturated. Division by zero
+ * saturates towards the sign of a (0 / 0 gives 0). */
+static inline shade_q16 shade_mul_q16(shade_q16 a, shade_q16 b)
+{
+    return shade_sat32(shade_round_shift((int64_t)a * b, 16));
+}
+shade_q16 shade_div_q16(shade_q16 a, shade_q16 b);
+
+/* floor(sqrt(v)) for any 64-bit unsigned v. Exact; for set-up work, not per pixel. */
+uint32_t shade_isqrt64(uint64_t v);
+
+/* 1 / sqrt(x) for x in q4_28 (so x = 2^28 means 1.0), result in q16_16, within 2^-15
+ * relative error; x = 0 gives 0. Table plus one Newton step: cheap enough per pixel. */
+uint32_t shade_rsqrt_q28(uint32_t x_q28);
+
+/* Sine and cosine of an angle in 1/65536 turns (so 16384 is 90 degrees), q16_16 result
+ * within 2^-15 of the true value. */
+shade_q16 shade_sin_q16(uint32_t turns_q16);
+shade_q16 shade_cos_q16(uint32_t turns_q16);
+
+/* Vector helpers in q16_16 with 64-bit intermediates. */
+int64_t shade_dot_q32(shade_vec3 a, shade_vec3 b); /* result in q32_32 */
+shade_vec3 shade_cross_q16(shade_vec3 a, shade_vec3 b);
+/* Scales v to unit length in q16_16; returns 0 (and leaves a zero vector) if v is zero. */
+int shade_normalize_q16(shade_vec3 *v);
+/* Unit vector of any int64 vector, in q2_14; returns 0 for the zero vector. */
+int shade_unit_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out);
+
+#endif

@@ -1,0 +1,67 @@
+/* scanshade/light.h - the illumination model.
+ *
+ *   I = ka * Ia * C  +  sum over lights l of  Il * ( kd * C * max(0, N.L) + ks * max(0, R.V)^n )
+ *
+ * C is the material colour, Il a light's colour, L the unit vector towards the light, R the
+ * reflection of L about N (R = 2(N.L)N - L), V the unit vector towards the viewer (0, 0, 1) in
+ * eye space when the viewer is at infinity, n the integer shininess. Each channel is clamped to
+ * the display range [0, 255]. Colours and coefficients are q16_16 with 1.0 = full scale.
+ */
+#ifndef SCANSHADE_LIGHT_H
+#define SCANSHADE_LIGHT_H
+
+#include "scanshade/geom.h"
+
+#define SHADE_MAX_LIGHTS 4
+
+typedef struct shade_rgb { shade_q16 r, g, b; } shade_rgb; /* q16_16, 1.0 = full scale */
+
+typedef enum shade_light_kind { SHADE_LIGHT_DIRECTIONAL, SHADE_LIGHT_POINT } shade_light_kind;
+
+typedef struct shade_light {
+    shade_light_kind kind;
+    shade_vec3 vec;     /* directional: towards the light; point: position. World space. */
+    shade_rgb colour;
+} shade_light;
+
+typedef struct shade_material {
+    shade_rgb colour;   /* C */
+    shade_q16 ambient;  /* ka */
+    shade_q16 diffuse;  /* kd */
+    shade_q16 specular; /* ks */
+    uint16_t shininess; /* n, 1..1024 */
+} shade_material;
+
+/* A light prepared for one material in eye space: unit direction, and the per-channel
+ * coefficients pre-multiplied into display units (q8_8 of 0..255). */
+typedef struct shade_lit {
+    shade_vec3_q14 dir;     /* directional lights: unit vector towards the light */
+    shade_vec3 pos;         /* point lights: eye-space position */
+    uint8_t is_point;
+    int32_t diffuse_q8[3];  /* 255 * 256 * kd * C * Il per channel */
+    int32_t specular_q8[3]; /* 255 * 256 * ks * Il per channel */
+} shade_lit;
+
+typedef struct shade_lighting {
+    int32_t ambient_q16[3]; /* 255 * 65536 * ka * Ia * C per channel, display units q8_16 */
+    shade_lit light[SHADE_MAX_LIGHTS];
+    uint8_t count;
+    uint8_t local_viewer;   /* V from the surface point to the eye instead of (0, 0, 1) */
+    uint8_t has_point;      /* some light needs the surface position */
+    uint16_t shininess;
+} shade_lighting;
+
+/* Prepares `lights` (world space) for `mat` seen through `view`. */
+void shade_lighting_setup(shade_lighting *out, const shade_material *mat, shade_rgb ambient,
+                          const shade_light *lights, uint8_t count, const shade_transform *view,
+                          int local_viewer);
+
+/* The illumination model at one point: unit normal n (q2_14, eye space), point p (eye space,
+ * used only by point lights and a local viewer). Writes each channel in q8_16 display units,
+ * clamped to [0, 255 * 65536]. */
+void shade_illuminate(const shade_lighting *l, shade_vec3_q14 n, shade_vec3 p, int32_t rgb_q16[3]);
+
+/* x^n for x in q2_14 in [0, 1], q2_14 result, by repeated squaring. */
+int32_t shade_pow_q14(int32_t x_q14, uint32_t n);
+
+#endif

@@ -1,0 +1,53 @@
+/* scanshade/mesh.h - indexed polygon meshes and the textbook vertex normals.
+ *
+ * A mesh is const data (flash on a device): q16_16 positions, q2_14 unit vertex normals and
+ * polygons of 3 to SHADE_MAX_POLY_VERTS vertex indices. Polygons are front-facing when their
+ * vertices run counter-clockwise seen from outside. Concave polygons fill by the even-odd rule.
+ */
+#ifndef SCANSHADE_MESH_H
+#define SCANSHADE_MESH_H
+
+#include <stddef.h>
+#include "scanshade/fixed.h"
+
+#define SHADE_MAX_POLY_VERTS 32
+#define SHADE_MAX_VERTICES 65535u
+
+typedef struct shade_mesh {
+    const shade_vec3 *positions;    /* vertex_count entries */
+    const shade_vec3_q14 *normals;  /* vertex_count unit vertex normals */
+    const uint16_t *indices;        /* the polygons' vertex indices, one polygon after another */
+    const uint32_t *poly_start;     /* polygon_count + 1 offsets into indices, or NULL when every
+                                       polygon has poly_size vertices */
+    uint32_t vertex_count;
+    uint32_t polygon_count;
+    uint8_t poly_size;              /* used when poly_start is NULL */
+} shade_mesh;
+
+static inline uint32_t shade_mesh_poly_first(const shade_mesh *m, uint32_t p)
+{
+    return m->poly_start ? m->poly_start[p] : p * m->poly_size;
+}
+
+static inline uint32_t shade_mesh_poly_count(const shade_mesh *m, uint32_t p)
+{
+    return m->poly_start ? m->poly_start[p + 1] - m->poly_start[p] : m->poly_size;
+}
+
+/* 0 when the mesh is usable: pointers set, sizes in 3..SHADE_MAX_POLY_VERTS, offsets rising,
+ * indices below vertex_count. Otherwise the number of the first bad polygon plus one, or
+ * UINT32_MAX for a bad header. */
+uint32_t shade_mesh_check(const shade_mesh *m);
+
+/* Unit face normal by Newell's method (any planar or near-planar polygon), q2_14.
+ * Returns 0 for a polygon of zero area. */
+int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out);
+
+/* The textbook vertex normal: the normalised sum of the unit normals of the polygons that
+ * share the vertex. `sum` is caller scratch of vertex_count entries (int32 x3, q2_14 sums
+ * saturate only past 131071 faces on one vertex); writes vertex_count normals to `out`.
+ * A vertex no face touches gets (0, 0, 0). */
+typedef struct shade_normal_sum { int32_t x, y, z; } shade_normal_sum;
+void shade_vertex_normals(const shade_mesh *m, shade_normal_sum *sum, shade_vec3_q14 *out);
+
+#endif

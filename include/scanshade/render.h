@@ -1,0 +1,101 @@
+/* scanshade/render.h - the scanline renderer.
+ *
+ * Usage (the caller owns all memory):
+ *
+ *     shade_work_dims d;
+ *     shade_scene_dims(&scene, 320, 240, SHADE_RGB565, &d); // worst-case edges
+ *     uint8_t *work = malloc(shade_work_size(&d));     // or a static array on a device
+ *     shade_target t = { 320, 240, SHADE_RGB565, &sink };
+ *     shade_status s = shade_render(&scene, &t, work, shade_work_size(&d), &stats);
+ *
+ * The work area holds a vertex cache (screen position, depth and intensity or normal per
+ * vertex), the polygons in order of their top scanline, one row of pixels, one row of depth
+ * (uint16 q0_16) and the active edge list. There is no framebuffer. Edges take whatever space
+ * is left; a render that would need more active edges than fit returns SHADE_ERR_EDGES before
+ * any row is sent, with the number needed in stats.edges_needed, so a caller can size the work
+ * area for the scenes it draws (a dry run with sink NULL measures it).
+ */
+#ifndef SCANSHADE_RENDER_H
+#define SCANSHADE_RENDER_H
+
+#include <stddef.h>
+#include "scanshade/light.h"
+#include "scanshade/mesh.h"
+#include "scanshade/sink.h"
+
+#define SHADE_MAX_OBJECTS 16
+#define SHADE_MAX_SIZE 4096 /* largest width and height */
+
+typedef enum shade_shading { SHADE_FLAT = 0, SHADE_GOURAUD = 1, SHADE_PHONG = 2 } shade_shading;
+
+typedef enum shade_status {
+    SHADE_OK = 0,
+    SHADE_ERR_ARGS = -1,  /* a NULL pointer, a size out of range, a bad camera or light */
+    SHADE_ERR_MESH = -2,  /* shade_mesh_check failed for an object */
+    SHADE_ERR_WORK = -3,  /* work area smaller than the fixed part needs */
+    SHADE_ERR_EDGES = -4, /* not enough room for the active edges: see stats.edges_needed */
+    SHADE_ERR_SINK = -5   /* a sink callback returned non-zero */
+} shade_status;
+
+typedef struct shade_object {
+    const shade_mesh *mesh;
+    shade_transform model;  /* model -> world */
+    shade_material material;
+} shade_object;
+
+#define SHADE_NO_CULL 1u      /* draw back faces too */
+#define SHADE_LOCAL_VIEWER 2u /* specular with V towards the eye, not (0, 0, 1) */
+
+typedef struct shade_scene {
+    const shade_object *objects;
+    uint8_t object_count;
+    const shade_light *lights;
+    uint8_t light_count;
+    shade_rgb ambient;      /* Ia */
+    uint8_t background[3];  /* r, g, b of pixels no polygon covers */
+    shade_camera camera;
+    shade_shading shading;
+    uint32_t flags;         /* SHADE_NO_CULL | SHADE_LOCAL_VIEWER */
+} shade_scene;
+
+typedef struct shade_target {
+    uint16_t width, height;
+    shade_format format;
+    const shade_sink *sink; /* NULL: a dry run that only fills the stats */
+} shade_target;
+
+typedef struct shade_stats {
+    uint32_t polygons_drawn;  /* reached the rasteriser */
+    uint32_t polygons_culled; /* back faces */
+    uint32_t polygons_clipped;/* crossed the near plane or the guard band */
+    uint32_t polygons_skipped;/* degenerate, or wholly off screen */
+    uint32_t pixels_covered;  /* pixels written (passed the depth test) */
+    uint32_t edges_needed;    /* most active edges on any scanline */
+    uint32_t edge_capacity;   /* how many fitted in the work area */
+} shade_stats;
+
+typedef struct shade_work_dims {
+    uint16_t width, height;
+    uint32_t vertices;    /* all objects together */
+    uint32_t polygons;
+    uint32_t edges;       /* active edges to make room for */
+    uint8_t objects;
+    shade_shading shading;
+    shade_format format;
+} shade_work_dims;
+
+/* Bytes of work area for these dimensions. */
+size_t shade_work_size(const shade_work_dims *d);
+
+/* Fills d for a scene at a size; d->edges is the worst case: every polygon's edges plus five
+ * per polygon that clipping may add (always enough; a dry run usually finds far fewer). */
+void shade_scene_dims(const shade_scene *s, uint16_t width, uint16_t height, shade_format format,
+                      shade_work_dims *d);
+
+/* Renders one frame through t->sink. `work` must be 8-byte aligned. `stats` may be NULL. */
+shade_status shade_render(const shade_scene *s, const shade_target *t, void *work,
+                          size_t work_bytes, shade_stats *stats);
+
+const char *shade_status_text(shade_status s);
+
+#endif

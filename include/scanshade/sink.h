@@ -1,0 +1,48 @@
+/* scanshade/sink.h - where finished rows go.
+ *
+ * Contract: begin_frame once, then write_row for y = 0, 1, ..., height - 1 exactly once each,
+ * top to bottom, then end_frame. `pixels` holds width pixels in the frame's format and is only
+ * valid during the call. A callback returning non-zero stops the frame; the renderer passes
+ * that value back to its caller as SHADE_ERR_SINK.
+ */
+#ifndef SCANSHADE_SINK_H
+#define SCANSHADE_SINK_H
+
+#include <stdint.h>
+
+typedef enum shade_format {
+    SHADE_GRAY8 = 1,  /* 1 byte: (r*77 + g*150 + b*29 + 128) >> 8 (BT.601 weights) */
+    SHADE_RGB565 = 2, /* 2 bytes, big-endian as a display takes them: RRRRRGGG GGGBBBBB */
+    SHADE_RGB888 = 3  /* 3 bytes: r, g, b */
+} shade_format;
+
+static inline unsigned shade_format_bytes(shade_format f)
+{
+    return f == SHADE_GRAY8 ? 1u : f == SHADE_RGB565 ? 2u : 3u;
+}
+
+typedef struct shade_sink {
+    void *user;
+    int (*begin_frame)(void *user, uint16_t width, uint16_t height, shade_format format);
+    int (*write_row)(void *user, uint16_t y, const uint8_t *pixels, uint16_t width);
+    int (*end_frame)(void *user);
+} shade_sink;
+
+/* One pixel from 8-bit channels into `out` in `format`. */
+static inline void shade_pack_pixel(uint8_t *out, shade_format format, uint32_t r, uint32_t g,
+                                    uint32_t b)
+{
+    if (format == SHADE_RGB565) {
+        const uint32_t v = ((r & 0xF8u) << 8) | ((g & 0xFCu) << 3) | (b >> 3);
+        out[0] = (uint8_t)(v >> 8);
+        out[1] = (uint8_t)v;
+    } else if (format == SHADE_GRAY8) {
+        out[0] = (uint8_t)((r * 77u + g * 150u + b * 29u + 128u) >> 8);
+    } else {
+        out[0] = (uint8_t)r;
+        out[1] = (uint8_t)g;
+        out[2] = (uint8_t)b;
+    }
+}
+
+#endif

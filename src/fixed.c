@@ -1,0 +1,178 @@
+/* fixed.c - integer arithmetic: division, square roots, sine, vectors. */
+#include "scanshade/fixed.h"
+
+shade_q16 shade_div_q16(shade_q16 a, shade_q16 b)
+{
+    if (b == 0)
+        return a > 0 ? INT32_MAX : a < 0 ? INT32_MIN : 0;
+    const int64_t n = (int64_t)a * SHADE_ONE_Q16;
+    return shade_sat32(b > 0 ? shade_div_round(n, b) : shade_div_round(-n, -(int64_t)b));
+}
+
+uint32_t shade_isqrt64(uint64_t v)
+{
+    /* Bit-by-bit: one result bit per iteration, exact floor. */
+    uint64_t rem = v, root = 0, bit = UINT64_C(1) << 62;
+    while (bit > rem)
+        bit >>= 2;
+    while (bit != 0) {
+        if (rem >= root + bit) {
+            rem -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    return (uint32_t)root;
+}
+
+/* 1/sqrt(u) in q1_15 at the middle of each 1/128-wide interval of u in [1/4, 1). */
+static const uint16_t rsqrt_table[96] = {
+    65030, 64052, 63117, 62222, 61363, 60540, 59748, 58987, 58254, 57548, 56867, 56210,
+    55574, 54960, 54366, 53791, 53233, 52693, 52169, 51660, 51165, 50685, 50218, 49763,
+    49321, 48890, 48470, 48061, 47663, 47273, 46894, 46523, 46161, 45807, 45462, 45124,
+    44793, 44470, 44153, 43843, 43540, 43243, 42951, 42666, 42386, 42112, 41843, 41579,
+    41320, 41065, 40816, 40571, 40330, 40093, 39861, 39632, 39408, 39187, 38970, 38756,
+    38546, 38340, 38136, 37936, 37739, 37545, 37354, 37166, 36980, 36798, 36618, 36441,
+    36266, 36093, 35924, 35756, 35591, 35428, 35267, 35109, 34953, 34798, 34646, 34496,
+    34347, 34201, 34056, 33913, 33772, 33633, 33496, 33360, 33225, 33093, 32962, 32832,
+};
+
+static unsigned clz32(uint32_t x) /* x != 0 */
+{
+    return (unsigned)__builtin_clz(x);
+}
+
+uint32_t shade_rsqrt_q28(uint32_t x_q28)
+{
+    if (x_q28 == 0)
+        return 0;
+    /* Shift by an even amount so m = x * 2^s has u = m / 2^32 in [1/4, 1); then
+     * 1/sqrt(x) = 2^(s/2 + 14) / sqrt(u) in q16_16 terms. */
+    const unsigned s = clz32(x_q28) & ~1u;
+    const uint32_t m = x_q28 << s;
+    const uint64_t y0 = rsqrt_table[(m >> 25) - 32];           /* q1_15 */
+    /* One Newton step for 1/sqrt: y1 = y0 * (3 - u * y0^2) / 2. */
+    const uint64_t t = ((uint64_t)m * (y0 * y0)) >> 32;         /* u * y0^2, q2_30 */
+    const uint64_t y1 = (y0 * ((UINT64_C(3) << 30) - t)) >> 16; /* q2_30 */
+    const unsigned shift = 16 - s / 2;                           /* 1..16 */
+    return (uint32_t)((y1 + (UINT64_C(1) << (shift - 1))) >> shift);
+}
+
+/* sin(i * 90 degrees / 128) in q16_16, i = 0..128. */
+static const uint32_t sin_table[129] = {
+    0, 804, 1608, 2412, 3216, 4019, 4821, 5623, 6424, 7224,
+    8022, 8820, 9616, 10411, 11204, 11996, 12785, 13573, 14359, 15143,
+    15924, 16703, 17479, 18253, 19024, 19792, 20557, 21320, 22078, 22834,
+    23586, 24335, 25080, 25821, 26558, 27291, 28020, 28745, 29466, 30182,
+    30893, 31600, 32303, 33000, 33692, 34380, 35062, 35738, 36410, 37076,
+    37736, 38391, 39040, 39683, 40320, 40951, 41576, 42194, 42806, 43412,
+    44011, 44604, 45190, 45769, 46341, 46906, 47464, 48015, 48559, 49095,
+    49624, 50146, 50660, 51166, 51665, 52156, 52639, 53114, 53581, 54040,
+    54491, 54934, 55368, 55794, 56212, 56621, 57022, 57414, 57798, 58172,
+    58538, 58896, 59244, 59583, 59914, 60235, 60547, 60851, 61145, 61429,
+    61705, 61971, 62228, 62476, 62714, 62943, 63162, 63372, 63572, 63763,
+    63944, 64115, 64277, 64429, 64571, 64704, 64827, 64940, 65043, 65137,
+    65220, 65294, 65358, 65413, 65457, 65492, 65516, 65531, 65536,
+};
+
+shade_q16 shade_sin_q16(uint32_t turns_q16)
+{
+    const uint32_t a = turns_q16 & 0xFFFFu;
+    const uint32_t quadrant = a >> 14;
+    uint32_t f = a & 0x3FFFu; /* position within the quadrant, 14 bits */
+    if (quadrant & 1u)
+        f = 0x4000u - f;
+    const uint32_t i = f >> 7, frac = f & 0x7Fu; /* table step and 7-bit remainder */
+    uint32_t v = sin_table[i];
+    if (i < 128)
+        v += ((sin_table[i + 1] - v) * frac + 64u) >> 7;
+    return quadrant >= 2 ? -(shade_q16)v : (shade_q16)v;
+}
+
+shade_q16 shade_cos_q16(uint32_t turns_q16)
+{
+    return shade_sin_q16(turns_q16 + 0x4000u);
+}
+
+int64_t shade_dot_q32(shade_vec3 a, shade_vec3 b)
+{
+    return (int64_t)a.x * b.x + (int64_t)a.y * b.y + (int64_t)a.z * b.z;
+}
+
+shade_vec3 shade_cross_q16(shade_vec3 a, shade_vec3 b)
+{
+    const shade_vec3 c = {
+        shade_sat32(shade_round_shift((int64_t)a.y * b.z - (int64_t)a.z * b.y, 16)),
+        shade_sat32(shade_round_shift((int64_t)a.z * b.x - (int64_t)a.x * b.z, 16)),
+        shade_sat32(shade_round_shift((int64_t)a.x * b.y - (int64_t)a.y * b.x, 16)),
+    };
+    return c;
+}
+
+/* Shifts an int64 vector right until every component fits in 30 bits, so that the sum of
+ * squares fits in uint64 with room to spare; returns the shift applied. */
+static unsigned fit30(int64_t *x, int64_t *y, int64_t *z)
+{
+    unsigned s = 0;
+    while (*x > (INT64_C(1) << 30) || *x < -(INT64_C(1) << 30) || *y > (INT64_C(1) << 30) ||
+           *y < -(INT64_C(1) << 30) || *z > (INT64_C(1) << 30) || *z < -(INT64_C(1) << 30)) {
+        *x = shade_asr64(*x, 1);
+        *y = shade_asr64(*y, 1);
+        *z = shade_asr64(*z, 1);
+        s++;
+    }
+    return s;
+}
+
+/* Scales (x, y, z) to length 2^frac. Precise to the rounding of the last step. */
+static int unit_scaled(int64_t x, int64_t y, int64_t z, unsigned frac, int32_t out[3])
+{
+    fit30(&x, &y, &z);
+    /* Keep at least 24 bits of magnitude so that the square root carries enough precision. */
+    while (x < (INT64_C(1) << 23) && x > -(INT64_C(1) << 23) && y < (INT64_C(1) << 23) &&
+           y > -(INT64_C(1) << 23) && z < (INT64_C(1) << 23) && z > -(INT64_C(1) << 23)) {
+        if (x == 0 && y == 0 && z == 0)
+            return 0;
+        x *= 2;
+        y *= 2;
+        z *= 2;
+    }
+    const uint64_t len2 = (uint64_t)(x * x) + (uint64_t)(y * y) + (uint64_t)(z * z);
+    /* The largest component is at least 2^23, so the floor of the root errs by < 2^-23. */
+    const uint32_t len = shade_isqrt64(len2);
+    if (len == 0)
+        return 0;
+    const int64_t scale = INT64_C(1) << frac;
+    out[0] = (int32_t)shade_div_round(x * scale, len);
+    out[1] = (int32_t)shade_div_round(y * scale, len);
+    out[2] = (int32_t)shade_div_round(z * scale, len);
+    return 1;
+}
+
+int shade_normalize_q16(shade_vec3 *v)
+{
+    int32_t o[3];
+    if (!unit_scaled(v->x, v->y, v->z, 16, o)) {
+        v->x = v->y = v->z = 0;
+        return 0;
+    }
+    v->x = o[0];
+    v->y = o[1];
+    v->z = o[2];
+    return 1;
+}
+
+int shade_unit_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out)
+{
+    int32_t o[3];
+    if (!unit_scaled(x, y, z, 14, o)) {
+        out->x = out->y = out->z = 0;
+        return 0;
+    }
+    out->x = (int16_t)o[0];
+    out->y = (int16_t)o[1];
+    out->z = (int16_t)o[2];
+    return 1;
+}

@@ -1,0 +1,108 @@
+/* light.c - the illumination model: ambient + Lambert diffuse + Phong specular. */
+#include "scanshade/light.h"
+
+/* Coefficients above twice full scale would let one term overflow int32 (it is at most
+ * coefficient_q8 * 2^14 < 2^31), and are far past anything the display can show anyway. */
+#define COEF_Q8_MAX 131071
+
+static int64_t clamp_unit16(shade_q16 v) /* a colour or coefficient, kept in [0, 16] */
+{
+    return v < 0 ? 0 : v > 16 * SHADE_ONE_Q16 ? 16 * SHADE_ONE_Q16 : v;
+}
+
+/* a * b * c (each q16_16) times 255, as q16_16 display units: q8_16 of 0..255. */
+static int64_t product_q16(shade_q16 a, shade_q16 b, shade_q16 c)
+{
+    const int64_t ab = shade_round_shift(clamp_unit16(a) * clamp_unit16(b), 16); /* <= 2^24 */
+    return shade_round_shift(ab * clamp_unit16(c), 16) * 255;                  /* <= 2^36 */
+}
+
+static int32_t coef_q8(shade_q16 a, shade_q16 b, shade_q16 c)
+{
+    const int64_t v = shade_round_shift(product_q16(a, b, c), 8);
+    return v > COEF_Q8_MAX ? COEF_Q8_MAX : (int32_t)v;
+}
+
+void shade_lighting_setup(shade_lighting *out, const shade_material *mat, shade_rgb ambient,
+                          const shade_light *lights, uint8_t count, const shade_transform *view,
+                          int local_viewer)
+{
+    const shade_q16 col[3] = {mat->colour.r, mat->colour.g, mat->colour.b};
+    const shade_q16 amb[3] = {ambient.r, ambient.g, ambient.b};
+    for (int c = 0; c < 3; c++) {
+        const int64_t a = product_q16(mat->ambient, amb[c], col[c]);
+        out->ambient_q16[c] = a > 2 * 255 * SHADE_ONE_Q16 ? 2 * 255 * SHADE_ONE_Q16 : (int32_t)a;
+    }
+    out->count = count > SHADE_MAX_LIGHTS ? SHADE_MAX_LIGHTS : count;
+    out->local_viewer = local_viewer != 0;
+    out->has_point = out->local_viewer;
+    out->shininess = mat->shininess == 0 ? 1 : mat->shininess > 1024 ? 1024 : mat->shininess;
+    for (uint8_t i = 0; i < out->count; i++) {
+        const shade_light *l = &lights[i];
+        shade_lit *o = &out->light[i];
+        const shade_q16 lc[3] = {l->colour.r, l->colour.g, l->colour.b};
+        o->is_point = l->kind == SHADE_LIGHT_POINT;
+        if (o->is_point) {
+            o->pos = shade_transform_point(view, l->vec);
+            o->dir.x = o->dir.y = o->dir.z = 0;
+            out->has_point = 1;
+        } else {
+            const shade_vec3 d = shade_mat3_apply(&view->rot, l->vec);
+            shade_unit_q14(d.x, d.y, d.z, &o->dir);
+            o->pos.x = o->pos.y = o->pos.z = 0;
+        }
+        for (int c = 0; c < 3; c++) {
+            o->diffuse_q8[c] = coef_q8(mat->diffuse, col[c], lc[c]);
+            o->specular_q8[c] = coef_q8(mat->specular, SHADE_ONE_Q16, lc[c]);
+        }
+    }
+}
+
+int32_t shade_pow_q14(int32_t x_q14, uint32_t n)
+{
+    int32_t r = SHADE_ONE_Q14, base = x_q14 < 0 ? 0 : x_q14 > SHADE_ONE_Q14 ? SHADE_ONE_Q14 : x_q14;
+    while (n != 0) {
+        if (n & 1u)
+            r = (r * base + 8192) >> 14;
+        base = (base * base + 8192) >> 14;
+        n >>= 1;
+    }
+    return r;
+}
+
+static int32_t dot_q14(shade_vec3_q14 a, shade_vec3_q14 b) /* q2_14 result */
+{
+    return shade_asr((int32_t)a.x * b.x + (int32_t)a.y * b.y + (int32_t)a.z * b.z + 8192, 14);
+}
+
+void shade_illuminate(const shade_lighting *l, shade_vec3_q14 n, shade_vec3 p, int32_t rgb_q16[3])
+{
+    int32_t acc[3] = {l->ambient_q16[0], l->ambient_q16[1], l->ambient_q16[2]};
+    shade_vec3_q14 v = {0, 0, SHADE_ONE_Q14};
+    if (l->local_viewer)
+        shade_unit_q14(-(int64_t)p.x, -(int64_t)p.y, -(int64_t)p.z, &v);
+    for (uint8_t i = 0; i < l->count; i++) {
+        const shade_lit *li = &l->light[i];
+        shade_vec3_q14 ld = li->dir;
+        if (li->is_point &&
+            !shade_unit_q14((int64_t)li->pos.x - p.x, (int64_t)li->pos.y - p.y,
+                            (int64_t)li->pos.z - p.z, &ld))
+            continue; /* the surface point is at the light: no direction to shade by */
+        const int32_t ndotl = dot_q14(n, ld);
+        if (ndotl <= 0)
+            continue;
+        for (int c = 0; c < 3; c++)
+            acc[c] += (li->diffuse_q8[c] * ndotl) >> 6;
+        if (li->specular_q8[0] | li->specular_q8[1] | li->specular_q8[2]) {
+            /* R.V with R = 2(N.L)N - L */
+            const int32_t rv = shade_asr(2 * ndotl * dot_q14(n, v) + 8192, 14) - dot_q14(ld, v);
+            if (rv > 0) {
+                const int32_t s = shade_pow_q14(rv, l->shininess);
+                for (int c = 0; c < 3; c++)
+                    acc[c] += (li->specular_q8[c] * s) >> 6;
+            }
+        }
+    }
+    for (int c = 0; c < 3; c++)
+        rgb_q16[c] = acc[c] < 0 ? 0 : acc[c] > 255 * SHADE_ONE_Q16 ? 255 * SHADE_ONE_Q16 : acc[c];
+}

@@ -1,0 +1,79 @@
+/* mesh.c - mesh validation, face normals and the textbook vertex normals. */
+#include "scanshade/mesh.h"
+
+uint32_t shade_mesh_check(const shade_mesh *m)
+{
+    if (!m || !m->positions || !m->normals || !m->indices || m->vertex_count == 0 ||
+        m->vertex_count > SHADE_MAX_VERTICES || m->polygon_count > (UINT32_C(1) << 24))
+        return UINT32_MAX;
+    if (!m->poly_start && (m->poly_size < 3 || m->poly_size > SHADE_MAX_POLY_VERTS))
+        return UINT32_MAX;
+    if (m->poly_start && m->poly_start[0] != 0)
+        return UINT32_MAX;
+    for (uint32_t p = 0; p < m->polygon_count; p++) {
+        if (m->poly_start && (m->poly_start[p + 1] < m->poly_start[p] + 3 ||
+                              m->poly_start[p + 1] - m->poly_start[p] > SHADE_MAX_POLY_VERTS))
+            return p + 1;
+        const uint32_t first = shade_mesh_poly_first(m, p), n = shade_mesh_poly_count(m, p);
+        for (uint32_t k = 0; k < n; k++)
+            if (m->indices[first + k] >= m->vertex_count)
+                return p + 1;
+    }
+    return 0;
+}
+
+int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out)
+{
+    const uint32_t first = shade_mesh_poly_first(m, polygon), n = shade_mesh_poly_count(m, polygon);
+    const shade_vec3 p0 = m->positions[m->indices[first]];
+    int64_t d[SHADE_MAX_POLY_VERTS][3];
+    int64_t big = 0;
+    for (uint32_t k = 0; k < n; k++) {
+        const shade_vec3 p = m->positions[m->indices[first + k]];
+        d[k][0] = (int64_t)p.x - p0.x;
+        d[k][1] = (int64_t)p.y - p0.y;
+        d[k][2] = (int64_t)p.z - p0.z;
+        for (int c = 0; c < 3; c++)
+            big = d[k][c] > big ? d[k][c] : -d[k][c] > big ? -d[k][c] : big;
+    }
+    /* Keep each product under 2^56 so that a 32-gon's sum cannot overflow. */
+    unsigned shift = 0;
+    while ((big >> shift) > (INT64_C(1) << 28))
+        shift++;
+    int64_t nx = 0, ny = 0, nz = 0;
+    for (uint32_t k = 1; k + 1 < n; k++) { /* Newell's sum as a fan of cross products */
+        const int64_t ax = shade_asr64(d[k][0], shift), ay = shade_asr64(d[k][1], shift),
+                      az = shade_asr64(d[k][2], shift);
+        const int64_t bx = shade_asr64(d[k + 1][0], shift), by = shade_asr64(d[k + 1][1], shift),
+                      bz = shade_asr64(d[k + 1][2], shift);
+        nx += ay * bz - az * by;
+        ny += az * bx - ax * bz;
+        nz += ax * by - ay * bx;
+    }
+    return shade_unit_q14(nx, ny, nz, out);
+}
+
+void shade_vertex_normals(const shade_mesh *m, shade_normal_sum *sum, shade_vec3_q14 *out)
+{
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        sum[v].x = sum[v].y = sum[v].z = 0;
+    for (uint32_t p = 0; p < m->polygon_count; p++) {
+        shade_vec3_q14 fn;
+        if (!shade_face_normal(m, p, &fn))
+            continue; /* a zero-area polygon has no normal to contribute */
+        const uint32_t first = shade_mesh_poly_first(m, p), n = shade_mesh_poly_count(m, p);
+        for (uint32_t k = 0; k < n; k++) {
+            uint32_t seen = 0; /* a vertex repeated within one polygon counts once */
+            for (uint32_t j = 0; j < k; j++)
+                seen |= m->indices[first + j] == m->indices[first + k];
+            if (seen)
+                continue;
+            shade_normal_sum *s = &sum[m->indices[first + k]];
+            s->x = shade_sat32((int64_t)s->x + fn.x);
+            s->y = shade_sat32((int64_t)s->y + fn.y);
+            s->z = shade_sat32((int64_t)s->z + fn.z);
+        }
+    }
+    for (uint32_t v = 0; v < m->vertex_count; v++)
+        shade_unit_q14(sum[v].x, sum[v].y, sum[v].z, &out[v]);
+}
