@@ -20,12 +20,15 @@ TEST_LIBS  = $(shell pkg-config --libs cmocka 2>/dev/null) $(HOST_LIBS)
 
 LIB_SRC  := $(wildcard src/*.c)
 HOST_LIB_SRC := host/shapes.c host/scene.c host/image.c
-TEST_SUPPORT := tests/ref.c
+TEST_SUPPORT := tests/ref.c tests/frame_util.c
 TESTS    := $(patsubst tests/%.c,%,$(filter-out $(TEST_SUPPORT),$(wildcard tests/test_*.c)))
 
 LIB_OBJ  = $(patsubst src/%.c,$(OUT)/src/%.o,$(LIB_SRC))
 HOST_OBJ = $(patsubst host/%.c,$(OUT)/host/%.o,$(HOST_LIB_SRC))
 TEST_OBJ = $(patsubst tests/%.c,$(OUT)/tests/%.o,$(TEST_SUPPORT))
+
+# keep the objects make would call intermediate
+.SECONDARY:
 
 .PHONY: all deps demo test test-plain test-san bench clean
 all: deps $(OUT)/libscanshade.a $(OUT)/scanshade-demo
@@ -78,7 +81,7 @@ demo: deps $(OUT)/scanshade-demo
 
 # ---- tests --------------------------------------------------------------------------------
 $(OUT)/tests/%.o: tests/%.c $(wildcard include/scanshade/*.h host/*.h tests/*.h) | $(OUT)/tests
-	$(CC) $(CPPFLAGS) -Ihost -Itests $(WARN) -Wno-missing-prototypes $(CFLAGS) $(PKG_CFLAGS) -c -o $@ $<
+	$(CC) $(CPPFLAGS) -Ihost -Itests -Isrc $(WARN) -Wno-missing-prototypes $(CFLAGS) $(PKG_CFLAGS) -c -o $@ $<
 
 $(OUT)/tests/test_%: $(OUT)/tests/test_%.o $(TEST_OBJ) $(HOST_OBJ) $(OUT)/libscanshade.a
 	$(CC) $(CFLAGS) -o $@ $^ $(TEST_LIBS)

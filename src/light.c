@@ -47,8 +47,8 @@ void shade_lighting_setup(shade_lighting *out, const shade_material *mat, shade_
             o->dir.x = o->dir.y = o->dir.z = 0;
             out->has_point = 1;
         } else {
-            const shade_vec3 d = shade_mat3_apply(&view->rot, l->vec);
-            shade_unit_q14(d.x, d.y, d.z, &o->dir);
+            o->dir = shade_mat3_apply(&view->rot, l->vec);
+            shade_normalize_q16(&o->dir);
             o->pos.x = o->pos.y = o->pos.z = 0;
         }
         for (int c = 0; c < 3; c++) {
@@ -58,46 +58,55 @@ void shade_lighting_setup(shade_lighting *out, const shade_material *mat, shade_
     }
 }
 
-int32_t shade_pow_q14(int32_t x_q14, uint32_t n)
+int32_t shade_pow_q16(int32_t x_q16, uint32_t n)
 {
-    int32_t r = SHADE_ONE_Q14, base = x_q14 < 0 ? 0 : x_q14 > SHADE_ONE_Q14 ? SHADE_ONE_Q14 : x_q14;
+    /* Squarings in q2_30 so that rounding does not pile up over ten of them. */
+    uint64_t r = UINT64_C(1) << 30;
+    uint64_t base = (uint64_t)(x_q16 < 0 ? 0 : x_q16 > SHADE_ONE_Q16 ? SHADE_ONE_Q16 : x_q16) << 14;
     while (n != 0) {
         if (n & 1u)
-            r = (r * base + 8192) >> 14;
-        base = (base * base + 8192) >> 14;
+            r = (r * base + (UINT64_C(1) << 29)) >> 30;
+        base = (base * base + (UINT64_C(1) << 29)) >> 30;
         n >>= 1;
     }
-    return r;
+    return (int32_t)((r + (1u << 13)) >> 14);
 }
 
-static int32_t dot_q14(shade_vec3_q14 a, shade_vec3_q14 b) /* q2_14 result */
+static int32_t dot_q16(shade_vec3 a, shade_vec3 b) /* unit vectors: q16_16 result */
 {
-    return shade_asr((int32_t)a.x * b.x + (int32_t)a.y * b.y + (int32_t)a.z * b.z + 8192, 14);
+    return (int32_t)shade_round_shift(shade_dot_q32(a, b), 16);
 }
 
-void shade_illuminate(const shade_lighting *l, shade_vec3_q14 n, shade_vec3 p, int32_t rgb_q16[3])
+void shade_illuminate(const shade_lighting *l, shade_vec3 n, shade_vec3 p, int32_t rgb_q16[3])
 {
     int32_t acc[3] = {l->ambient_q16[0], l->ambient_q16[1], l->ambient_q16[2]};
-    shade_vec3_q14 v = {0, 0, SHADE_ONE_Q14};
-    if (l->local_viewer)
-        shade_unit_q14(-(int64_t)p.x, -(int64_t)p.y, -(int64_t)p.z, &v);
+    shade_vec3 v = {0, 0, SHADE_ONE_Q16};
+    if (l->local_viewer) {
+        v.x = -p.x, v.y = -p.y, v.z = -p.z;
+        shade_normalize_q16(&v);
+    }
     for (uint8_t i = 0; i < l->count; i++) {
         const shade_lit *li = &l->light[i];
-        shade_vec3_q14 ld = li->dir;
-        if (li->is_point &&
-            !shade_unit_q14((int64_t)li->pos.x - p.x, (int64_t)li->pos.y - p.y,
-                            (int64_t)li->pos.z - p.z, &ld))
-            continue; /* the surface point is at the light: no direction to shade by */
-        const int32_t ndotl = dot_q14(n, ld);
+        shade_vec3 ld = li->dir;
+        if (li->is_point) {
+            ld.x = shade_sat32((int64_t)li->pos.x - p.x);
+            ld.y = shade_sat32((int64_t)li->pos.y - p.y);
+            ld.z = shade_sat32((int64_t)li->pos.z - p.z);
+            if (!shade_normalize_q16(&ld))
+                continue; /* the surface point is at the light: no direction to shade by */
+        }
+        const int32_t ndotl = dot_q16(n, ld);
         if (ndotl <= 0)
             continue;
+        const int32_t ndotl_q14 = (ndotl + 2) >> 2;
         for (int c = 0; c < 3; c++)
-            acc[c] += (li->diffuse_q8[c] * ndotl) >> 6;
+            acc[c] += (li->diffuse_q8[c] * ndotl_q14) >> 6;
         if (li->specular_q8[0] | li->specular_q8[1] | li->specular_q8[2]) {
             /* R.V with R = 2(N.L)N - L */
-            const int32_t rv = shade_asr(2 * ndotl * dot_q14(n, v) + 8192, 14) - dot_q14(ld, v);
+            const int32_t rv =
+                (int32_t)shade_round_shift(2 * (int64_t)ndotl * dot_q16(n, v), 16) - dot_q16(ld, v);
             if (rv > 0) {
-                const int32_t s = shade_pow_q14(rv, l->shininess);
+                const int32_t s = (shade_pow_q16(rv, l->shininess) + 2) >> 2; /* q2_14 */
                 for (int c = 0; c < 3; c++)
                     acc[c] += (li->specular_q8[c] * s) >> 6;
             }

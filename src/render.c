@@ -14,6 +14,7 @@
  *     constant increments, and the finished row goes to the sink.
  */
 #include "scanshade/render.h"
+#include "step.h"
 
 #define GUARD_PX 8192        /* clip in eye space beyond this distance from the screen centre */
 #define MAX_ATTRS 6
@@ -219,8 +220,9 @@ static void vertex_pass(frame *f)
             const shade_vec3_q14 n = eye_normal(&o->normal_rot, m->normals[v]);
             if (s->shading == SHADE_GOURAUD) {
                 const shade_vec3 p = {(int32_t)e[0], (int32_t)e[1], (int32_t)e[2]};
+                const shade_vec3 n16 = {4 * n.x, 4 * n.y, 4 * n.z};
                 int32_t rgb[3];
-                shade_illuminate(&o->light, n, p, rgb);
+                shade_illuminate(&o->light, n16, p, rgb);
                 for (int k = 0; k < 3; k++)
                     c->a.rgb_q8[k] = (uint16_t)((rgb[k] + 128) >> 8);
             } else {
@@ -392,16 +394,14 @@ static void add_edge(frame *f, const pvert *a, const pvert *b, int32_t y_first, 
     f->free_edge = e->next;
     const int32_t dy = b->y_q4 - a->y_q4;                  /* > 0, q28_4 */
     const int32_t yoff = 16 * y_first + 8 - a->y_q4;        /* from a to this row's centre */
-    e->dx_q32 = shade_div_round((int64_t)(b->x_q4 - a->x_q4) * (INT64_C(1) << 32), dy);
-    e->x_q32 = (int64_t)a->x_q4 * (INT64_C(1) << 28) + shade_asr64(e->dx_q32 * yoff, 4);
+    e->dx_q32 = step_x_delta(a->x_q4, b->x_q4, dy);
+    e->x_q32 = step_x_start(a->x_q4, e->dx_q32, yoff);
     /* The textbook's dI = (I2 - I1) / (y2 - y1) per scanline, one division per attribute. */
-    const int64_t dd = shade_div_round((int64_t)(b->depth_q30 - a->depth_q30) * 16, dy);
-    e->ddepth_q30 = (int32_t)dd;
-    e->depth_q30 = (int32_t)(a->depth_q30 + shade_asr64(dd * yoff, 4));
+    e->ddepth_q30 = step_edge_delta(a->depth_q30, b->depth_q30, dy);
+    e->depth_q30 = step_edge_start(a->depth_q30, e->ddepth_q30, yoff);
     for (unsigned k = 0; k < f->nattr; k++) {
-        const int64_t da = shade_div_round(((int64_t)b->a[k] - a->a[k]) * 16, dy);
-        e->attr[f->nattr + k] = shade_sat32(da);
-        e->attr[k] = (int32_t)(a->a[k] + shade_asr64(shade_sat32(da) * (int64_t)yoff, 4));
+        e->attr[f->nattr + k] = step_edge_delta(a->a[k], b->a[k], dy);
+        e->attr[k] = step_edge_start(a->a[k], e->attr[f->nattr + k], yoff);
     }
     e->poly = poly;
     e->object = object;
@@ -426,8 +426,9 @@ static uint32_t flat_colour(const frame *f, uint8_t oi, uint32_t p)
     int64_t e[3];
     eye_point(o, m->positions[m->indices[shade_mesh_poly_first(m, p)]], e);
     const shade_vec3 pt = {(int32_t)e[0], (int32_t)e[1], (int32_t)e[2]};
+    const shade_vec3 n16 = {4 * n.x, 4 * n.y, 4 * n.z};
     int32_t rgb[3];
-    shade_illuminate(&o->light, n, pt, rgb);
+    shade_illuminate(&o->light, n16, pt, rgb);
     const uint32_t r = (uint32_t)(rgb[0] + 32768) >> 16, g = (uint32_t)(rgb[1] + 32768) >> 16,
                    b = (uint32_t)(rgb[2] + 32768) >> 16;
     return r << 16 | g << 8 | b;
@@ -554,13 +555,13 @@ static void span_phong(frame *f, const span *sp)
         if (d > z[i]) {
             f->st.pixels_covered += z[i] == 0;
             z[i] = d;
-            /* q2_30 -> q2_14 with rounding, then unit length by the reciprocal root */
-            const int32_t nx = shade_asr((int32_t)a[0] + 32768, 16), ny = shade_asr((int32_t)a[1] + 32768, 16),
-                          nz = shade_asr((int32_t)a[2] + 32768, 16);
-            const uint32_t k = shade_rsqrt_q28((uint32_t)(nx * nx + ny * ny + nz * nz));
-            const shade_vec3_q14 n = {(int16_t)shade_asr(nx * (int32_t)(k >> 2) + 8192, 14),
-                                      (int16_t)shade_asr(ny * (int32_t)(k >> 2) + 8192, 14),
-                                      (int16_t)shade_asr(nz * (int32_t)(k >> 2) + 8192, 14)};
+            /* q2_30 -> q16_16, then unit length by the reciprocal root of |n|^2 */
+            const int32_t nx = shade_asr((int32_t)a[0] + 8192, 14), ny = shade_asr((int32_t)a[1] + 8192, 14),
+                          nz = shade_asr((int32_t)a[2] + 8192, 14);
+            const uint64_t len2 = (uint64_t)((int64_t)nx * nx + (int64_t)ny * ny + (int64_t)nz * nz);
+            const int64_t k = shade_rsqrt_q28((uint32_t)(len2 >> 4)); /* |n| <= 1: fits */
+            const shade_vec3 n = {(int32_t)shade_round_shift(nx * k, 16), (int32_t)shade_round_shift(ny * k, 16),
+                                  (int32_t)shade_round_shift(nz * k, 16)};
             const shade_vec3 p = {(int32_t)a[3], (int32_t)a[4], (int32_t)a[5]};
             int32_t rgb[3];
             shade_illuminate(light, n, p, rgb);
@@ -595,14 +596,12 @@ static void fill_span(frame *f, const edge *l, const edge *r)
     const int64_t off_q16 = (x0 * one + half - l->x_q32) >> 16;    /* first centre - xl, >= 0 */
     const unsigned na = f->nattr;
     if (w_q16 >= SHADE_ONE_Q16) {
-        const int64_t recip = (INT64_C(1) << 46) / w_q16;           /* 2^30 / width in pixels */
-        const int64_t dd = shade_asr64((int64_t)(r->depth_q30 - l->depth_q30) * recip, 30);
-        sp.ddepth = (int32_t)dd;
-        sp.depth = (int32_t)(l->depth_q30 + shade_asr64(dd * off_q16, 16));
+        const int64_t recip = step_span_recip(w_q16);
+        sp.ddepth = step_span_delta(l->depth_q30, r->depth_q30, recip);
+        sp.depth = step_span_start(l->depth_q30, sp.ddepth, off_q16);
         for (unsigned k = 0; k < na; k++) {
-            const int64_t da = shade_asr64(((int64_t)r->attr[k] - l->attr[k]) * recip, 30);
-            sp.da[k] = shade_sat32(da);
-            sp.a[k] = shade_sat32(l->attr[k] + shade_asr64(da * off_q16, 16));
+            sp.da[k] = step_span_delta(l->attr[k], r->attr[k], recip);
+            sp.a[k] = step_span_start(l->attr[k], sp.da[k], off_q16);
         }
     } else {
         /* Narrower than a pixel: at most one pixel, at t = off / w along the span. */
@@ -669,9 +668,9 @@ static void draw_row(frame *f, int32_t y)
                     continue;
                 }
                 e->x_q32 += e->dx_q32;
-                e->depth_q30 += e->ddepth_q30;
+                e->depth_q30 = step_add(e->depth_q30, e->ddepth_q30);
                 for (unsigned k = 0; k < f->nattr; k++)
-                    e->attr[k] = (int32_t)((uint32_t)e->attr[k] + (uint32_t)e->attr[f->nattr + k]);
+                    e->attr[k] = step_add(e->attr[k], e->attr[f->nattr + k]);
             }
             prev = i;
             i = next;

@@ -70,12 +70,12 @@ shade_q16 shade_div_q16(shade_q16 a, shade_q16 b);
 /* floor(sqrt(v)) for any 64-bit unsigned v. Exact; for set-up work, not per pixel. */
 uint32_t shade_isqrt64(uint64_t v);
 
-/* 1 / sqrt(x) for x in q4_28 (so x = 2^28 means 1.0), result in q16_16, within 2^-15
+/* 1 / sqrt(x) for x in q4_28 (so x = 2^28 means 1.0), result in q16_16, within 2^-14
  * relative error; x = 0 gives 0. Table plus one Newton step: cheap enough per pixel. */
 uint32_t shade_rsqrt_q28(uint32_t x_q28);
 
 /* Sine and cosine of an angle in 1/65536 turns (so 16384 is 90 degrees), q16_16 result
- * within 2^-15 of the true value. */
+ * within 2^-14 of the true value. */
 shade_q16 shade_sin_q16(uint32_t turns_q16);
 shade_q16 shade_cos_q16(uint32_t turns_q16);
 

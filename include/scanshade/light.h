@@ -35,7 +35,7 @@ typedef struct shade_material {
 /* A light prepared for one material in eye space: unit direction, and the per-channel
  * coefficients pre-multiplied into display units (q8_8 of 0..255). */
 typedef struct shade_lit {
-    shade_vec3_q14 dir;     /* directional lights: unit vector towards the light */
+    shade_vec3 dir;         /* directional lights: unit vector towards the light, q16_16 */
     shade_vec3 pos;         /* point lights: eye-space position */
     uint8_t is_point;
     int32_t diffuse_q8[3];  /* 255 * 256 * kd * C * Il per channel */
@@ -56,12 +56,13 @@ void shade_lighting_setup(shade_lighting *out, const shade_material *mat, shade_
                           const shade_light *lights, uint8_t count, const shade_transform *view,
                           int local_viewer);
 
-/* The illumination model at one point: unit normal n (q2_14, eye space), point p (eye space,
+/* The illumination model at one point: unit normal n (q16_16, eye space), point p (eye space,
  * used only by point lights and a local viewer). Writes each channel in q8_16 display units,
- * clamped to [0, 255 * 65536]. */
-void shade_illuminate(const shade_lighting *l, shade_vec3_q14 n, shade_vec3 p, int32_t rgb_q16[3]);
+ * clamped to [0, 255 * 65536]. Dot products keep 16 fraction bits, because the specular power
+ * multiplies the error of R.V by the shininess. */
+void shade_illuminate(const shade_lighting *l, shade_vec3 n, shade_vec3 p, int32_t rgb_q16[3]);
 
-/* x^n for x in q2_14 in [0, 1], q2_14 result, by repeated squaring. */
-int32_t shade_pow_q14(int32_t x_q14, uint32_t n);
+/* x^n for x in q16_16 in [0, 1], q16_16 result, by repeated squaring in q2_30. */
+int32_t shade_pow_q16(int32_t x_q16, uint32_t n);
 
 #endif

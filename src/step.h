@@ -1,0 +1,63 @@
+/* step.h - constant-increment stepping, private to the renderer (and its tests).
+ *
+ * Down an edge, per scanline:  I' = I + dI,  dI = (I2 - I1) / (y2 - y1)   (one division)
+ * Along a span, per pixel:     I' = I + dI,  dI = (Ib - Ia) / (xb - xa)   (one reciprocal)
+ *
+ * The steps are rounded to nearest, so after k steps a value is within k/2 units of the direct
+ * formula. The formats keep that under half an output step for k <= SHADE_MAX_SIZE: q8_16
+ * intensities (output step 2^16), q2_30 normals (output q2_14: 2^16), q2_30 depth (output the
+ * uint16 depth row: 2^14), q32_32 edge x (output 1/16 pixel: 2^28).
+ */
+#ifndef SCANSHADE_STEP_H
+#define SCANSHADE_STEP_H
+
+#include "scanshade/fixed.h"
+
+/* Per-scanline step of an attribute from a0 at y0 to a1 at y0 + dy_q4 (q28_4, > 0). */
+static inline int32_t step_edge_delta(int32_t a0, int32_t a1, int32_t dy_q4)
+{
+    return shade_sat32(shade_div_round(((int64_t)a1 - a0) * 16, dy_q4));
+}
+
+/* The attribute yoff_q4 (q28_4, 0 <= yoff < dy) below a0's y, from the step. */
+static inline int32_t step_edge_start(int32_t a0, int32_t delta, int32_t yoff_q4)
+{
+    return shade_sat32(a0 + shade_asr64((int64_t)delta * yoff_q4, 4));
+}
+
+/* Edge x in q32_32 pixels: step per scanline and start. */
+static inline int64_t step_x_delta(int32_t x0_q4, int32_t x1_q4, int32_t dy_q4)
+{
+    return shade_div_round(((int64_t)x1_q4 - x0_q4) * (INT64_C(1) << 32), dy_q4);
+}
+
+static inline int64_t step_x_start(int32_t x0_q4, int64_t delta, int32_t yoff_q4)
+{
+    return (int64_t)x0_q4 * (INT64_C(1) << 28) + shade_asr64(delta * yoff_q4, 4);
+}
+
+/* 2^30 / w for a span w_q16 >= 1 pixel wide (so the result is at most 2^30). */
+static inline int64_t step_span_recip(int64_t w_q16)
+{
+    return (INT64_C(1) << 46) / w_q16;
+}
+
+/* Per-pixel step from a at the left edge to b at the right edge; |b - a| < 2^32. */
+static inline int32_t step_span_delta(int32_t a, int32_t b, int64_t recip)
+{
+    return shade_sat32(shade_round_shift(((int64_t)b - a) * recip, 30));
+}
+
+/* The value at the first pixel centre, off_q16 (>= 0) right of the left edge. */
+static inline int32_t step_span_start(int32_t a, int32_t delta, int64_t off_q16)
+{
+    return shade_sat32(a + shade_asr64((int64_t)delta * off_q16, 16));
+}
+
+/* One step, wrapping instead of overflowing (values that could wrap are never displayed). */
+static inline int32_t step_add(int32_t v, int32_t d)
+{
+    return (int32_t)((uint32_t)v + (uint32_t)d);
+}
+
+#endif

@@ -1,0 +1,135 @@
+/* test_frame.c - whole frames against the float reference: every mode, several scenes and
+ * sizes. Coverage must match except on polygon boundaries (under 0.2 % of covered pixels),
+ * flat and Gouraud within 1 of 255 per channel, Phong within 2; the PSNR is printed. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "frame_util.h"
+#include "scene.h"
+
+static const char *const mode_name[3] = {"flat", "gouraud", "phong"};
+
+/* A torus lit by a point light and a directional one, seen by a local viewer, so the per-pixel
+ * light and view vectors are exercised. */
+static int scene_torus_point(host_scene *hs, shade_shading mode, uint16_t w, uint16_t h)
+{
+    if (!scene_demo(hs, mode, w, h))
+        return 0;
+    hs->scene.objects = &hs->objects[1];
+    hs->scene.object_count = 1;
+    hs->objects[1].model.scale = shapes_q16(1.8);
+    hs->lights[0].kind = SHADE_LIGHT_POINT;
+    hs->lights[0].vec.x = shapes_q16(1.5);
+    hs->lights[0].vec.y = shapes_q16(2.5);
+    hs->lights[0].vec.z = shapes_q16(3.0);
+    hs->scene.flags = SHADE_LOCAL_VIEWER;
+    return 1;
+}
+
+typedef int (*scene_fn)(host_scene *, shade_shading, uint16_t, uint16_t);
+
+static int scene_ref(host_scene *hs, shade_shading mode, uint16_t w, uint16_t h)
+{
+    (void)w;
+    (void)h;
+    return scene_reference(hs, mode);
+}
+
+static void check_scene(const char *name, scene_fn make, uint16_t w, uint16_t h)
+{
+    for (int m = 0; m < 3; m++) {
+        host_scene hs;
+        assert_true(make(&hs, (shade_shading)m, w, h));
+        const uint8_t bg[3] = {255, 0, 255}; /* no material here shades to magenta */
+        memcpy(hs.scene.background, bg, 3);
+        host_image img = {0};
+        shade_stats st;
+        assert_int_equal(fu_render(&hs.scene, w, h, SHADE_RGB888, &img, &st), SHADE_OK);
+        ref_image ref;
+        assert_true(ref_render(&hs.scene, w, h, &ref));
+        const uint32_t tolerance = m == SHADE_PHONG ? 2u : 1u;
+        fu_compare c;
+        fu_compare_frames(&img, &ref, tolerance, &c);
+        /* boundary pixels: coverage differences and colour flips to the neighbouring polygon */
+        const double mismatch =
+            c.covered_ref ? 100.0 * (c.coverage_mismatch + c.boundary_diff) / c.covered_ref : 0;
+        print_message("%-12s %4ux%-4u %-7s covered %7u (ref %7u) boundary mismatch %.4f%% "
+                      "(%u coverage, %u colour)  max diff %u  PSNR %.1f dB\n",
+                      name, w, h, mode_name[m], c.covered_fixed, c.covered_ref, mismatch,
+                      c.coverage_mismatch, c.boundary_diff, c.max_diff, c.psnr);
+        assert_true(c.covered_ref > 0);
+        assert_true(mismatch < 0.2);
+        assert_int_equal(st.pixels_covered, c.covered_fixed);
+        assert_true(c.max_diff <= tolerance);
+        ref_free(&ref);
+        image_free(&img);
+        scene_free(&hs);
+    }
+}
+
+static void test_demo_scene(void **state)
+{
+    (void)state;
+    check_scene("demo", scene_demo, 160, 128);
+    check_scene("demo", scene_demo, 320, 240);
+    check_scene("demo", scene_demo, 1024, 768);
+}
+
+static void test_reference_sphere(void **state)
+{
+    (void)state;
+    check_scene("ref sphere", scene_ref, 320, 240);
+    check_scene("ref sphere", scene_ref, 1024, 768);
+}
+
+static void test_point_light_local_viewer(void **state)
+{
+    (void)state;
+    check_scene("torus point", scene_torus_point, 320, 240);
+    check_scene("torus point", scene_torus_point, 1024, 768);
+}
+
+/* The three pixel formats carry the same frame: gray8 and RGB565 are RGB888 packed. */
+static void test_formats_agree(void **state)
+{
+    (void)state;
+    for (int m = 0; m < 3; m++) {
+        host_scene hs;
+        assert_true(scene_demo(&hs, (shade_shading)m, 320, 240));
+        host_image full = {0}, g = {0}, p = {0};
+        assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_RGB888, &full, NULL), SHADE_OK);
+        assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_GRAY8, &g, NULL), SHADE_OK);
+        assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_RGB565, &p, NULL), SHADE_OK);
+        for (size_t i = 0; i < 320u * 240u; i++) {
+            const uint8_t *c = full.pixels + 3 * i;
+            uint8_t want[2];
+            shade_pack_pixel(want, SHADE_RGB565, c[0], c[1], c[2]);
+            assert_memory_equal(p.pixels + 2 * i, want, 2);
+            /* big-endian RGB565: the red bits lead the first byte */
+            assert_int_equal(p.pixels[2 * i] >> 3, c[0] >> 3);
+            assert_int_equal(g.pixels[i], (c[0] * 77 + c[1] * 150 + c[2] * 29 + 128) >> 8);
+        }
+        image_free(&full);
+        image_free(&g);
+        image_free(&p);
+        scene_free(&hs);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_demo_scene),
+        cmocka_unit_test(test_reference_sphere),
+        cmocka_unit_test(test_point_light_local_viewer),
+        cmocka_unit_test(test_formats_agree),
+    };
+    return cmocka_run_group_tests_name("frame", tests, NULL, NULL);
+}

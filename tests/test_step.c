@@ -1,0 +1,121 @@
+/* test_step.c - incremental stepping does not drift: after k steps (k up to 4096) the stepped
+ * value stays within half an output step of the direct formula, for the edge and span steps
+ * of intensity (q8_16), normals (q2_30) and depth (q2_30), and for edge x (q32_32). */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <cmocka.h>
+
+#include "step.h"
+
+static uint64_t rng_state = 0x243F6A8885A308D3u;
+static uint64_t rnd(void)
+{
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return rng_state * 2685821657736338717u;
+}
+
+static int32_t rand_in(int32_t lo, int32_t hi)
+{
+    return lo + (int32_t)(rnd() % (uint64_t)((int64_t)hi - lo + 1));
+}
+
+typedef struct quantity { const char *name; int32_t lo, hi; double output_step; } quantity;
+
+static const quantity quantities[] = {
+    {"intensity q8_16", 0, 255 * 65536, 65536.0},
+    {"normal q2_30", -(1 << 30), 1 << 30, 65536.0},
+    {"depth q2_30", 1 << 15, (1 << 30) - (1 << 15), 16384.0},
+};
+
+/* Down an edge: rows k = 0..n-1 at centres yoff + 16 k below the top vertex. */
+static void test_edge_drift(void **state)
+{
+    (void)state;
+    for (size_t q = 0; q < sizeof quantities / sizeof quantities[0]; q++) {
+        double worst = 0;
+        for (int trial = 0; trial < 300; trial++) {
+            const int32_t rows = trial < 20 ? 4096 : rand_in(2, 4096);
+            const int32_t yoff = rand_in(0, 15);
+            const int32_t dy = 16 * (rows - 1) + yoff + rand_in(1, 16); /* q28_4 edge height */
+            const int32_t a0 = rand_in(quantities[q].lo, quantities[q].hi);
+            const int32_t a1 = rand_in(quantities[q].lo, quantities[q].hi);
+            const int32_t d = step_edge_delta(a0, a1, dy);
+            int32_t v = step_edge_start(a0, d, yoff);
+            for (int32_t k = 0; k < rows; k++) {
+                const double y = yoff + 16.0 * k; /* equation (1): ratio of y */
+                const double direct = a0 + ((double)a1 - a0) * y / dy;
+                worst = fmax(worst, fabs(v - direct) / quantities[q].output_step);
+                if (k + 1 < rows)
+                    v = step_add(v, d);
+            }
+        }
+        print_message("edge %-16s worst drift %.4f output steps over up to 4096 rows\n",
+                      quantities[q].name, worst);
+        assert_true(worst < 0.5);
+    }
+}
+
+/* Along a span: pixels k = 0..n-1 at centres off + k right of the left edge. */
+static void test_span_drift(void **state)
+{
+    (void)state;
+    for (size_t q = 0; q < sizeof quantities / sizeof quantities[0]; q++) {
+        double worst = 0;
+        for (int trial = 0; trial < 300; trial++) {
+            const int32_t n = trial < 20 ? 4096 : rand_in(2, 4096);
+            const int64_t off = rand_in(0, 65535);                           /* q16 */
+            const int64_t w = (int64_t)(n - 1) * 65536 + off + rand_in(1, 65536); /* q16 span */
+            const int32_t a = rand_in(quantities[q].lo, quantities[q].hi);
+            const int32_t b = rand_in(quantities[q].lo, quantities[q].hi);
+            const int64_t recip = step_span_recip(w);
+            const int32_t d = step_span_delta(a, b, recip);
+            int32_t v = step_span_start(a, d, off);
+            for (int32_t k = 0; k < n; k++) {
+                const double x = ((double)off + 65536.0 * k) / (double)w; /* equation (2): ratio of x */
+                const double direct = a + ((double)b - a) * x;
+                worst = fmax(worst, fabs(v - direct) / quantities[q].output_step);
+                v = step_add(v, d);
+            }
+        }
+        print_message("span %-16s worst drift %.4f output steps over up to 4096 pixels\n",
+                      quantities[q].name, worst);
+        assert_true(worst < 0.5);
+    }
+}
+
+static void test_edge_x_drift(void **state)
+{
+    (void)state;
+    double worst = 0;
+    for (int trial = 0; trial < 300; trial++) {
+        const int32_t rows = trial < 20 ? 4096 : rand_in(2, 4096);
+        const int32_t yoff = rand_in(0, 15);
+        const int32_t dy = 16 * (rows - 1) + yoff + rand_in(1, 16);
+        const int32_t x0 = rand_in(-16 * 8192, 16 * 8192), x1 = rand_in(-16 * 8192, 16 * 8192);
+        const int64_t d = step_x_delta(x0, x1, dy);
+        int64_t x = step_x_start(x0, d, yoff);
+        for (int32_t k = 0; k < rows; k++) {
+            const double direct = (x0 + ((double)x1 - x0) * (yoff + 16.0 * k) / dy) / 16.0;
+            worst = fmax(worst, fabs((double)x / 4294967296.0 - direct));
+            x += d;
+        }
+    }
+    print_message("edge x worst drift %.2e pixels over up to 4096 rows (output step 1/16)\n", worst);
+    assert_true(worst < 1.0 / 32);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_edge_drift),
+        cmocka_unit_test(test_span_drift),
+        cmocka_unit_test(test_edge_x_drift),
+    };
+    return cmocka_run_group_tests_name("step", tests, NULL, NULL);
+}
