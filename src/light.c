@@ -82,7 +82,7 @@ void shade_illuminate(const shade_lighting *l, shade_vec3 n, shade_vec3 p, int32
     int32_t acc[3] = {l->ambient_q16[0], l->ambient_q16[1], l->ambient_q16[2]};
     shade_vec3 v = {0, 0, SHADE_ONE_Q16};
     if (l->local_viewer) {
-        v.x = -p.x, v.y = -p.y, v.z = -p.z;
+        v.x = shade_sat32(-(int64_t)p.x), v.y = shade_sat32(-(int64_t)p.y), v.z = shade_sat32(-(int64_t)p.z);
         shade_normalize_q16(&v);
     }
     for (uint8_t i = 0; i < l->count; i++) {

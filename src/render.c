@@ -591,6 +591,7 @@ static void fill_span(frame *f, const edge *l, const edge *r)
     span sp;
     sp.x = (int32_t)x0;
     sp.n = (int32_t)(x1 - x0);
+    f->st.span_pixels += (uint32_t)sp.n;
     sp.left = l;
     const int64_t w_q16 = (r->x_q32 - l->x_q32) >> 16;             /* >= 0: edges are sorted */
     const int64_t off_q16 = (x0 * one + half - l->x_q32) >> 16;    /* first centre - xl, >= 0 */

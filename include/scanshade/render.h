@@ -69,7 +69,9 @@ typedef struct shade_stats {
     uint32_t polygons_culled; /* back faces */
     uint32_t polygons_clipped;/* crossed the near plane or the guard band */
     uint32_t polygons_skipped;/* degenerate, or wholly off screen */
-    uint32_t pixels_covered;  /* pixels written (passed the depth test) */
+    uint32_t pixels_covered;  /* distinct pixels some polygon wrote */
+    uint32_t span_pixels;     /* pixels visited by spans: equals pixels_covered when nothing
+                                 overlaps, so shared edges are filled exactly once */
     uint32_t edges_needed;    /* most active edges on any scanline */
     uint32_t edge_capacity;   /* how many fitted in the work area */
 } shade_stats;
