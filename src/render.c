@@ -16,6 +16,8 @@
 #include "scanshade/render.h"
 #include "step.h"
 
+#include <string.h> /* memset, memcpy: freestanding C has them */
+
 #define GUARD_PX 8192        /* clip in eye space beyond this distance from the screen centre */
 #define MAX_ATTRS 6
 #define CLIP_VERTS (SHADE_MAX_POLY_VERTS + 5)
@@ -47,17 +49,32 @@ typedef struct objstate {
     uint32_t first_polygon;  /* into the bucket links */
 } objstate;
 
-/* An active edge. attr[] holds nattr values then nattr steps per scanline:
- * Gouraud r, g, b in q8_16; Phong nx, ny, nz in q2_30 then eye x, y, z in q16_16. */
+/* What every edge of one polygon shares. For a triangle the attributes are a plane in screen
+ * space, so the per-pixel step of the span formula is the same on every row: it is found once
+ * here (one division per attribute) instead of once per span. */
+typedef struct poly_setup {
+    uint32_t poly;        /* global polygon number */
+    uint8_t object;
+    uint8_t planar;       /* a triangle: grad[] and ddepth_dx hold the per-pixel steps */
+    uint8_t clamp;        /* some vertex intensity is near 0 or 255: keep spans in range */
+    uint32_t flat_rgb;    /* flat: the polygon's colour, 0x00RRGGBB */
+    int32_t ddepth_dx;
+    int32_t grad[MAX_ATTRS];
+} poly_setup;
+
+/* An active edge. attr[] holds nattr values, then their steps per scanline, then (triangles)
+ * their steps per pixel: Gouraud r, g, b in q8_16; Phong nx, ny, nz in q2_30, then eye x, y, z
+ * in q16_16. */
 typedef struct edge {
     int64_t x_q32;       /* edge x at the current row's centre line, pixels, q32_32 */
     int64_t dx_q32;      /* its step per row */
     int32_t depth_q30, ddepth_q30;
+    int32_t ddepth_dx;   /* triangles: depth step per pixel */
     uint32_t poly;       /* global polygon number: a new polygon starts a new group */
     uint32_t flat_rgb;   /* flat: the polygon's colour, 0x00RRGGBB */
     int16_t y_first, y_last;
     uint16_t next;
-    uint16_t object;
+    uint8_t object, planar, clamp;
     int32_t attr[];
 } edge;
 
@@ -98,7 +115,7 @@ static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
 
 static unsigned attrs_for(shade_shading m) { return m == SHADE_GOURAUD ? 3u : m == SHADE_PHONG ? 6u : 0u; }
 
-static size_t edge_stride(shade_shading m) { return align8(sizeof(edge) + 8u * attrs_for(m)); }
+static size_t edge_stride(shade_shading m) { return align8(sizeof(edge) + 12u * attrs_for(m)); }
 
 static size_t fixed_bytes(const shade_work_dims *d)
 {
@@ -250,7 +267,7 @@ static int64_t clip_distance(const frame *f, const int64_t e[3], uint8_t plane)
 
 /* Sutherland-Hodgman against one plane. The cut point is always computed from the inside
  * vertex towards the outside one, so two polygons sharing an edge cut it identically. */
-static unsigned clip_plane(const frame *f, const cvert *in, unsigned n, cvert *out, uint8_t plane)
+static unsigned clip_plane(const frame *f, const cvert *in, unsigned n, cvert *out, uint8_t plane, unsigned na)
 {
     unsigned m = 0;
     for (unsigned i = 0; i < n; i++) {
@@ -270,7 +287,7 @@ static unsigned clip_plane(const frame *f, const cvert *in, unsigned n, cvert *o
         cvert *c = &out[m++];
         for (int k = 0; k < 3; k++)
             c->e[k] = pin->e[k] + shade_asr64((pout->e[k] - pin->e[k]) * t_q30, 30);
-        for (unsigned k = 0; k < f->nattr; k++)
+        for (unsigned k = 0; k < na; k++)
             c->a[k] = (int32_t)(pin->a[k] + shade_asr64(((int64_t)pout->a[k] - pin->a[k]) * t_q30, 30));
     }
     return m;
@@ -299,9 +316,11 @@ static void vertex_attrs(const frame *f, const objstate *o, const shade_mesh *m,
 
 enum { BUILD_DRAW, BUILD_CULLED, BUILD_SKIPPED };
 
-/* Assembles polygon p of object oi into screen vertices. Returns BUILD_DRAW with *n set, or
- * why it is not drawn. *clipped says whether it went through the clipper. */
-static int build_polygon(const frame *f, uint8_t oi, uint32_t p, pvert *pv, unsigned *n, int *clipped)
+/* Assembles polygon p of object oi into screen vertices, with their attributes when
+ * with_attrs (the polygon pass needs only positions). Returns BUILD_DRAW with *n set, or why
+ * it is not drawn. *clipped says whether it went through the clipper. */
+static int build_polygon(const frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert *pv, unsigned *n,
+                         int *clipped)
 {
     const objstate *o = &f->obj[oi];
     const shade_mesh *m = f->s->objects[oi].mesh;
@@ -322,7 +341,8 @@ static int build_polygon(const frame *f, uint8_t oi, uint32_t p, pvert *pv, unsi
             pv[k].x_q4 = c->x_q4;
             pv[k].y_q4 = c->y_q4;
             pv[k].depth_q30 = c->depth_q30;
-            vertex_attrs(f, o, m, v, pv[k].a);
+            if (with_attrs)
+                vertex_attrs(f, o, m, v, pv[k].a);
         }
         *n = count;
     } else {
@@ -331,19 +351,20 @@ static int build_polygon(const frame *f, uint8_t oi, uint32_t p, pvert *pv, unsi
         for (uint32_t k = 0; k < count; k++) {
             const uint32_t v = m->indices[first + k];
             eye_point(o, m->positions[v], buf[0][k].e);
-            vertex_attrs(f, o, m, v, buf[0][k].a);
+            if (with_attrs)
+                vertex_attrs(f, o, m, v, buf[0][k].a);
         }
         for (uint8_t plane = CLIP_NEAR; plane <= CLIP_TOP && cn >= 3; plane = (uint8_t)(plane << 1)) {
             if (!(any & plane))
                 continue;
-            cn = clip_plane(f, buf[cur], cn, buf[cur ^ 1u], plane);
+            cn = clip_plane(f, buf[cur], cn, buf[cur ^ 1u], plane, with_attrs ? f->nattr : 0);
             cur ^= 1u;
         }
         if (cn < 3)
             return BUILD_SKIPPED;
         for (unsigned k = 0; k < cn; k++) {
             project(f, buf[cur][k].e, &pv[k].x_q4, &pv[k].y_q4, &pv[k].depth_q30);
-            for (unsigned a = 0; a < f->nattr; a++)
+            for (unsigned a = 0; with_attrs && a < f->nattr; a++)
                 pv[k].a[a] = buf[cur][k].a[a];
         }
         *n = cn;
@@ -387,7 +408,7 @@ static int edge_rows(const frame *f, int32_t ya, int32_t yb, int32_t *first, int
 static edge *edge_at(const frame *f, uint16_t i) { return (edge *)(void *)(f->edge_pool + f->edge_stride * i); }
 
 static void add_edge(frame *f, const pvert *a, const pvert *b, int32_t y_first, int32_t y_last,
-                     uint32_t poly, uint8_t object, uint32_t flat_rgb)
+                     const poly_setup *ps)
 {
     const uint16_t i = f->free_edge; /* the polygon pass guaranteed room */
     edge *e = edge_at(f, i);
@@ -403,9 +424,14 @@ static void add_edge(frame *f, const pvert *a, const pvert *b, int32_t y_first, 
         e->attr[f->nattr + k] = step_edge_delta(a->a[k], b->a[k], dy);
         e->attr[k] = step_edge_start(a->a[k], e->attr[f->nattr + k], yoff);
     }
-    e->poly = poly;
-    e->object = object;
-    e->flat_rgb = flat_rgb;
+    for (unsigned k = 0; k < f->nattr; k++)
+        e->attr[2 * f->nattr + k] = ps->grad[k];
+    e->ddepth_dx = ps->ddepth_dx;
+    e->poly = ps->poly;
+    e->object = ps->object;
+    e->planar = ps->planar;
+    e->clamp = ps->clamp;
+    e->flat_rgb = ps->flat_rgb;
     e->y_first = (int16_t)y_first;
     e->y_last = (int16_t)y_last;
     e->next = NIL;
@@ -443,9 +469,38 @@ static void activate(frame *f, uint32_t g)
     pvert pv[CLIP_VERTS];
     unsigned n;
     int clipped;
-    if (build_polygon(f, oi, p, pv, &n, &clipped) != BUILD_DRAW)
+    if (build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW)
         return; /* cannot happen: the polygon pass filed only drawable polygons */
-    const uint32_t rgb = f->s->shading == SHADE_FLAT ? flat_colour(f, oi, p) : 0;
+    poly_setup ps;
+    ps.poly = g;
+    ps.object = oi;
+    ps.flat_rgb = f->s->shading == SHADE_FLAT ? flat_colour(f, oi, p) : 0;
+    ps.planar = n == 3;
+    ps.ddepth_dx = 0;
+    for (unsigned k = 0; k < MAX_ATTRS; k++)
+        ps.grad[k] = 0;
+    if (ps.planar) {
+        /* dA/dx of the plane through the three vertices, per pixel (16 q28_4 units) */
+        const int64_t x1 = pv[1].x_q4 - pv[0].x_q4, y1 = pv[1].y_q4 - pv[0].y_q4;
+        const int64_t x2 = pv[2].x_q4 - pv[0].x_q4, y2 = pv[2].y_q4 - pv[0].y_q4;
+        int64_t den = x1 * y2 - x2 * y1; /* twice the area, never 0 here */
+        const int64_t sign = den < 0 ? -1 : 1;
+        den *= sign;
+        const int64_t dd = sign * (((int64_t)pv[1].depth_q30 - pv[0].depth_q30) * y2 -
+                                   ((int64_t)pv[2].depth_q30 - pv[0].depth_q30) * y1);
+        ps.ddepth_dx = shade_sat32(shade_div_round(dd * 16, den));
+        for (unsigned k = 0; k < f->nattr; k++) {
+            const int64_t num = sign * (((int64_t)pv[1].a[k] - pv[0].a[k]) * y2 -
+                                        ((int64_t)pv[2].a[k] - pv[0].a[k]) * y1);
+            ps.grad[k] = shade_sat32(shade_div_round(num * 16, den));
+        }
+    }
+    /* Spans stay inside [0, 255] by themselves unless a vertex is within the stepping error
+     * (at most 2^12 units of q8_16) of either end. */
+    ps.clamp = 0;
+    for (unsigned k = 0; k < n && f->s->shading == SHADE_GOURAUD; k++)
+        for (unsigned c = 0; c < 3; c++)
+            ps.clamp |= pv[k].a[c] < (1 << 13) || pv[k].a[c] > INTENSITY_MAX - (1 << 13);
     for (unsigned k = 0; k < n; k++) {
         const pvert *a = &pv[k], *b = &pv[(k + 1) % n];
         if (a->y_q4 == b->y_q4)
@@ -453,7 +508,7 @@ static void activate(frame *f, uint32_t g)
         const pvert *top = a->y_q4 < b->y_q4 ? a : b, *bot = a->y_q4 < b->y_q4 ? b : a;
         int32_t y0, y1;
         if (edge_rows(f, top->y_q4, bot->y_q4, &y0, &y1))
-            add_edge(f, top, bot, y0, y1, g, oi, rgb);
+            add_edge(f, top, bot, y0, y1, &ps);
     }
 }
 
@@ -485,15 +540,17 @@ flat_loop(uint8_t *px, uint16_t *z, int32_t n, int32_t depth, int32_t ddepth, ui
 {
     uint8_t c[3];
     shade_pack_pixel(c, fmt, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
+    uint32_t fresh = 0;
     for (int32_t i = 0; i < n; i++, depth += ddepth) {
         const uint16_t d = (uint16_t)((uint32_t)depth >> 14);
         if (d > z[i]) {
-            *covered += z[i] == 0;
+            fresh += z[i] == 0;
             z[i] = d;
             for (unsigned k = 0; k < bpp; k++)
                 px[(unsigned)i * bpp + k] = c[k];
         }
     }
+    *covered += fresh;
 }
 
 static void span_flat(frame *f, const span *sp)
@@ -507,26 +564,36 @@ static void span_flat(frame *f, const span *sp)
     }
 }
 
-/* Gouraud: I_p steps by the constant (I_b - I_a) / (x_b - x_a) per pixel. */
+/* Gouraud: I_p steps by the constant (I_b - I_a) / (x_b - x_a) per pixel. Everything the loop
+ * reads is in locals, since stores through a byte pointer could alias anything else. */
 static inline __attribute__((always_inline)) void
 gouraud_loop(uint8_t *px, uint16_t *z, const span *sp, shade_format fmt, unsigned bpp, uint32_t *covered)
 {
+    const int32_t n = sp->n, ddepth = sp->ddepth;
     int32_t depth = sp->depth;
     /* Half an output step added once, so that >> 16 rounds to nearest. */
     uint32_t r = (uint32_t)sp->a[0] + 32768u, g = (uint32_t)sp->a[1] + 32768u, b = (uint32_t)sp->a[2] + 32768u;
     const uint32_t dr = (uint32_t)sp->da[0], dg = (uint32_t)sp->da[1], db = (uint32_t)sp->da[2];
-    for (int32_t i = 0; i < sp->n; i++) {
+    uint32_t fresh = 0;
+    for (int32_t i = 0; i < n; i++) {
         const uint16_t d = (uint16_t)((uint32_t)depth >> 14);
         if (d > z[i]) {
-            *covered += z[i] == 0;
+            fresh += z[i] == 0;
             z[i] = d;
-            shade_pack_pixel(px + (unsigned)i * bpp, fmt, r >> 16, g >> 16, b >> 16);
+            if (fmt == SHADE_RGB565) { /* straight from q8_16: the top 5, 6, 5 bits */
+                const uint32_t v = ((r >> 8) & 0xF800u) | ((g >> 13) & 0x07E0u) | (b >> 19);
+                px[2 * i] = (uint8_t)(v >> 8);
+                px[2 * i + 1] = (uint8_t)v;
+            } else {
+                shade_pack_pixel(px + (unsigned)i * bpp, fmt, r >> 16, g >> 16, b >> 16);
+            }
         }
-        depth += sp->ddepth;
+        depth += ddepth;
         r += dr;
         g += dg;
         b += db;
     }
+    *covered += fresh;
 }
 
 static void span_gouraud(frame *f, const span *sp)
@@ -596,7 +663,14 @@ static void fill_span(frame *f, const edge *l, const edge *r)
     const int64_t w_q16 = (r->x_q32 - l->x_q32) >> 16;             /* >= 0: edges are sorted */
     const int64_t off_q16 = (x0 * one + half - l->x_q32) >> 16;    /* first centre - xl, >= 0 */
     const unsigned na = f->nattr;
-    if (w_q16 >= SHADE_ONE_Q16) {
+    if (l->planar) {
+        sp.ddepth = l->ddepth_dx;
+        sp.depth = step_span_start(l->depth_q30, sp.ddepth, off_q16);
+        for (unsigned k = 0; k < na; k++) {
+            sp.da[k] = l->attr[2 * na + k];
+            sp.a[k] = step_span_start(l->attr[k], sp.da[k], off_q16);
+        }
+    } else if (w_q16 >= SHADE_ONE_Q16) {
         const int64_t recip = step_span_recip(w_q16);
         sp.ddepth = step_span_delta(l->depth_q30, r->depth_q30, recip);
         sp.depth = step_span_start(l->depth_q30, sp.ddepth, off_q16);
@@ -614,12 +688,10 @@ static void fill_span(frame *f, const edge *l, const edge *r)
             sp.a[k] = (int32_t)(l->attr[k] + shade_asr64(((int64_t)r->attr[k] - l->attr[k]) * t_q16, 16));
         }
     }
-    for (unsigned k = na; k < MAX_ATTRS; k++)
-        sp.a[k] = sp.da[k] = 0;
     switch (f->s->shading) {
     case SHADE_FLAT: span_flat(f, &sp); break;
     case SHADE_GOURAUD:
-        for (unsigned k = 0; k < 3; k++)
+        for (unsigned k = 0; k < 3 && l->clamp; k++)
             keep_in_range(&sp.a[k], &sp.da[k], sp.n);
         span_gouraud(f, &sp);
         break;
@@ -627,19 +699,34 @@ static void fill_span(frame *f, const edge *l, const edge *r)
     }
 }
 
-/* Draws every polygon's spans on row y, then steps or retires its edges. */
+/* Moves an edge down one row: the constant-step update I' = I + dI for every attribute. */
+static void step_edge(edge *e, unsigned nattr)
+{
+    e->x_q32 += e->dx_q32;
+    e->depth_q30 = step_add(e->depth_q30, e->ddepth_q30);
+    int32_t *a = e->attr;
+    const int32_t *d = e->attr + nattr;
+    for (unsigned k = 0; k < nattr; k++)
+        a[k] = step_add(a[k], d[k]);
+}
+
+/* Draws every polygon's spans on row y, then steps or retires its edges. A polygon's edges are
+ * contiguous in the list, so one walk takes each polygon as a group. */
 static void draw_row(frame *f, int32_t y)
 {
     uint16_t prev = NIL, i = f->head_edge;
     while (i != NIL) {
-        /* One polygon's edges are contiguous in the list: gather those crossing this row. */
+        edge *group[CLIP_VERTS], *cross[CLIP_VERTS];
+        uint16_t index[CLIP_VERTS];
+        unsigned ng = 0, nc = 0;
         const uint32_t poly = edge_at(f, i)->poly;
-        edge *cross[CLIP_VERTS];
-        unsigned nc = 0;
-        uint16_t j = i;
-        while (j != NIL && edge_at(f, j)->poly == poly) {
-            edge *e = edge_at(f, j);
-            if (e->y_first <= y && nc < CLIP_VERTS) {
+        while (i != NIL && ng < CLIP_VERTS) {
+            edge *e = edge_at(f, i);
+            if (e->poly != poly)
+                break;
+            group[ng] = e;
+            index[ng++] = i;
+            if (e->y_first <= y) {
                 unsigned k = nc++; /* insertion sort by x */
                 while (k > 0 && cross[k - 1]->x_q32 > e->x_q32) {
                     cross[k] = cross[k - 1];
@@ -647,34 +734,26 @@ static void draw_row(frame *f, int32_t y)
                 }
                 cross[k] = e;
             }
-            j = e->next;
+            i = e->next;
         }
         for (unsigned k = 0; k + 1 < nc; k += 2) /* even-odd pairs */
             fill_span(f, cross[k], cross[k + 1]);
-        /* Step the group's edges to the next row, retiring those that end here. */
-        while (i != j) {
-            edge *e = edge_at(f, i);
-            const uint16_t next = e->next;
-            if (e->y_first <= y) {
-                if (e->y_last == y) {
-                    if (prev == NIL)
-                        f->head_edge = next;
-                    else
-                        edge_at(f, prev)->next = next;
-                    if (f->tail_edge == i)
-                        f->tail_edge = prev;
-                    e->next = f->free_edge;
-                    f->free_edge = i;
-                    i = next;
-                    continue;
-                }
-                e->x_q32 += e->dx_q32;
-                e->depth_q30 = step_add(e->depth_q30, e->ddepth_q30);
-                for (unsigned k = 0; k < f->nattr; k++)
-                    e->attr[k] = step_add(e->attr[k], e->attr[f->nattr + k]);
+        for (unsigned k = 0; k < ng; k++) {
+            edge *e = group[k];
+            if (e->y_first <= y && e->y_last == y) { /* retire */
+                if (prev == NIL)
+                    f->head_edge = e->next;
+                else
+                    edge_at(f, prev)->next = e->next;
+                if (f->tail_edge == index[k])
+                    f->tail_edge = prev;
+                e->next = f->free_edge;
+                f->free_edge = index[k];
+                continue;
             }
-            prev = i;
-            i = next;
+            if (e->y_first <= y)
+                step_edge(e, f->nattr);
+            prev = index[k];
         }
     }
 }
@@ -717,6 +796,16 @@ static int check_scene(const shade_scene *s, const shade_target *t)
         c->tan_half_y > (256 << 16) || c->near < 16 || c->near > (256 << 16))
         return 0;
     return 1;
+}
+
+/* Background into the pixel row, zero into the depth row: one pixel written, then doubled. */
+static void clear_row(frame *f, const uint8_t bg[3])
+{
+    memset(f->zrow, 0, sizeof(uint16_t) * f->w);
+    const size_t total = (size_t)f->w * f->bpp;
+    memcpy(f->row, bg, f->bpp);
+    for (size_t done = f->bpp; done < total; done *= 2)
+        memcpy(f->row + done, f->row, done < total - done ? done : total - done);
 }
 
 static int emit_row(frame *f, const shade_sink *sink, int32_t y)
@@ -805,7 +894,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
             pvert pv[CLIP_VERTS];
             unsigned n;
             int clipped;
-            const int r = build_polygon(&f, i, p, pv, &n, &clipped);
+            const int r = build_polygon(&f, i, p, 0, pv, &n, &clipped);
             f.st.polygons_clipped += (uint32_t)clipped;
             if (r == BUILD_CULLED) {
                 f.st.polygons_culled++;
@@ -863,11 +952,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     for (int32_t y = 0; y < f.h; y++) {
         for (int32_t g = f.bucket_head[y]; g >= 0; g = (int32_t)f.bucket_next[g])
             activate(&f, (uint32_t)g);
-        for (uint32_t x = 0; x < f.w; x++) {
-            f.zrow[x] = 0;
-            for (unsigned k = 0; k < f.bpp; k++)
-                f.row[x * f.bpp + k] = bg[k];
-        }
+        clear_row(&f, bg);
         draw_row(&f, y);
         if (emit_row(&f, sink, y))
             return SHADE_ERR_SINK;

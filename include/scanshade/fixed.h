@@ -10,9 +10,9 @@
  *   intensities   q8_8 per vertex, q8_16 while stepping: display units, 255 = full scale
  *
  * Rounding, said once: shade_round_shift() and shade_div_round() round to nearest with
- * halves away from zero; shade_asr() is a floor (an arithmetic shift written so that it never
- * depends on how the platform shifts a negative number). Left shifts of values that may be
- * negative are written as multiplications, which C defines.
+ * halves away from zero; shade_asr() is a floor (an arithmetic shift, which the build asserts
+ * the compiler provides). Left shifts of values that may be negative are written as
+ * multiplications, which C defines.
  */
 #ifndef SCANSHADE_FIXED_H
 #define SCANSHADE_FIXED_H
@@ -28,15 +28,19 @@ typedef int32_t shade_q16;
 typedef struct shade_vec3 { shade_q16 x, y, z; } shade_vec3;        /* q16_16 */
 typedef struct shade_vec3_q14 { int16_t x, y, z; } shade_vec3_q14;  /* q2_14, unit */
 
-/* Floor of v / 2^s for any sign, 0 <= s < 32 (GCC and Clang compile it to one shift). */
+/* Floor of v / 2^s for any sign, 0 <= s < 32: an arithmetic shift. C leaves >> of a negative
+ * number to the implementation; every compiler scanshade builds with (GCC, Clang, on x86-64
+ * and ARM) shifts arithmetically, and this assertion stops the build on one that does not. */
+_Static_assert((-1 >> 1) == -1 && (INT64_C(-5) >> 1) == -3, "scanshade needs >> of a negative number to be an arithmetic shift");
+
 static inline int32_t shade_asr(int32_t v, unsigned s)
 {
-    return v >= 0 ? (int32_t)((uint32_t)v >> s) : (int32_t)~((uint32_t)~v >> s);
+    return v >> s;
 }
 
 static inline int64_t shade_asr64(int64_t v, unsigned s)
 {
-    return v >= 0 ? (int64_t)((uint64_t)v >> s) : (int64_t)~((uint64_t)~v >> s);
+    return v >> s;
 }
 
 /* v / 2^s rounded to nearest, halves away from zero; 1 <= s < 63. */
