@@ -535,14 +535,14 @@ static void keep_in_range(int32_t *a, int32_t *da, int32_t n)
 }
 
 static inline __attribute__((always_inline)) void
-flat_loop(uint8_t *px, uint16_t *z, int32_t n, int32_t depth, int32_t ddepth, uint32_t rgb,
+flat_loop(uint8_t *px, uint16_t *z, int32_t n, uint32_t depth, uint32_t ddepth, uint32_t rgb,
           shade_format fmt, unsigned bpp, uint32_t *covered)
 {
     uint8_t c[3];
     shade_pack_pixel(c, fmt, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
     uint32_t fresh = 0;
     for (int32_t i = 0; i < n; i++, depth += ddepth) {
-        const uint16_t d = (uint16_t)((uint32_t)depth >> 14);
+        const uint16_t d = (uint16_t)(depth >> 14);
         if (d > z[i]) {
             fresh += z[i] == 0;
             z[i] = d;
@@ -558,9 +558,9 @@ static void span_flat(frame *f, const span *sp)
     uint8_t *px = f->row + (size_t)sp->x * f->bpp;
     uint16_t *z = f->zrow + sp->x;
     switch (f->format) {
-    case SHADE_GRAY8: flat_loop(px, z, sp->n, sp->depth, sp->ddepth, sp->left->flat_rgb, SHADE_GRAY8, 1, &f->st.pixels_covered); break;
-    case SHADE_RGB565: flat_loop(px, z, sp->n, sp->depth, sp->ddepth, sp->left->flat_rgb, SHADE_RGB565, 2, &f->st.pixels_covered); break;
-    default: flat_loop(px, z, sp->n, sp->depth, sp->ddepth, sp->left->flat_rgb, SHADE_RGB888, 3, &f->st.pixels_covered); break;
+    case SHADE_GRAY8: flat_loop(px, z, sp->n, (uint32_t)sp->depth, (uint32_t)sp->ddepth, sp->left->flat_rgb, SHADE_GRAY8, 1, &f->st.pixels_covered); break;
+    case SHADE_RGB565: flat_loop(px, z, sp->n, (uint32_t)sp->depth, (uint32_t)sp->ddepth, sp->left->flat_rgb, SHADE_RGB565, 2, &f->st.pixels_covered); break;
+    default: flat_loop(px, z, sp->n, (uint32_t)sp->depth, (uint32_t)sp->ddepth, sp->left->flat_rgb, SHADE_RGB888, 3, &f->st.pixels_covered); break;
     }
 }
 
@@ -569,14 +569,17 @@ static void span_flat(frame *f, const span *sp)
 static inline __attribute__((always_inline)) void
 gouraud_loop(uint8_t *px, uint16_t *z, const span *sp, shade_format fmt, unsigned bpp, uint32_t *covered)
 {
-    const int32_t n = sp->n, ddepth = sp->ddepth;
-    int32_t depth = sp->depth;
+    const int32_t n = sp->n;
+    /* Depth and intensities step in wrapping unsigned arithmetic: inside the span they stay in
+     * range, and the step past the last pixel may leave it without anything being undefined. */
+    const uint32_t ddepth = (uint32_t)sp->ddepth;
+    uint32_t depth = (uint32_t)sp->depth;
     /* Half an output step added once, so that >> 16 rounds to nearest. */
     uint32_t r = (uint32_t)sp->a[0] + 32768u, g = (uint32_t)sp->a[1] + 32768u, b = (uint32_t)sp->a[2] + 32768u;
     const uint32_t dr = (uint32_t)sp->da[0], dg = (uint32_t)sp->da[1], db = (uint32_t)sp->da[2];
     uint32_t fresh = 0;
     for (int32_t i = 0; i < n; i++) {
-        const uint16_t d = (uint16_t)((uint32_t)depth >> 14);
+        const uint16_t d = (uint16_t)(depth >> 14);
         if (d > z[i]) {
             fresh += z[i] == 0;
             z[i] = d;
@@ -613,12 +616,13 @@ static void span_phong(frame *f, const span *sp)
     const shade_lighting *light = &f->obj[sp->left->object].light;
     uint8_t *px = f->row + (size_t)sp->x * f->bpp;
     uint16_t *z = f->zrow + sp->x;
-    int32_t depth = sp->depth;
+    uint32_t depth = (uint32_t)sp->depth;
+    const uint32_t ddepth = (uint32_t)sp->ddepth;
     uint32_t a[MAX_ATTRS];
     for (int k = 0; k < MAX_ATTRS; k++)
         a[k] = (uint32_t)sp->a[k];
     for (int32_t i = 0; i < sp->n; i++) {
-        const uint16_t d = (uint16_t)((uint32_t)depth >> 14);
+        const uint16_t d = (uint16_t)(depth >> 14);
         if (d > z[i]) {
             f->st.pixels_covered += z[i] == 0;
             z[i] = d;
@@ -635,7 +639,7 @@ static void span_phong(frame *f, const span *sp)
             shade_pack_pixel(px + (unsigned)i * f->bpp, f->format, (uint32_t)(rgb[0] + 32768) >> 16,
                              (uint32_t)(rgb[1] + 32768) >> 16, (uint32_t)(rgb[2] + 32768) >> 16);
         }
-        depth += sp->ddepth;
+        depth += ddepth;
         for (int k = 0; k < MAX_ATTRS; k++)
             a[k] += (uint32_t)sp->da[k];
     }
