@@ -19,7 +19,7 @@ HOST_LIBS  = $(STB_LIBS) -lm
 TEST_LIBS  = $(shell pkg-config --libs cmocka 2>/dev/null) $(HOST_LIBS)
 
 LIB_SRC  := $(wildcard src/*.c)
-HOST_LIB_SRC := host/shapes.c host/scene.c host/image.c
+HOST_LIB_SRC := host/shapes.c host/scene.c host/image.c host/faults.c
 TEST_SUPPORT := tests/ref.c tests/frame_util.c
 TESTS    := $(patsubst tests/%.c,%,$(filter-out $(TEST_SUPPORT),$(wildcard tests/test_*.c)))
 

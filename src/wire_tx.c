@@ -1,0 +1,321 @@
+/* wire_tx.c - the sender: packets out through a byte-write callback, and in reliable mode a
+ * go-back-N window kept in caller memory, fed by ACK and RESEND from the back channel. */
+#include "scanshade/wire.h"
+
+#include <string.h>
+
+#define HEADER 3u   /* type, seq */
+#define TRAILER 2u  /* crc */
+#define ROW_HEAD 9u /* frame, y, x, count, encoding */
+
+/* Memory: one packet being built, then `window` slots of (length, packet). */
+size_t shade_wire_tx_size(uint16_t max_packet, uint8_t window)
+{
+    return (size_t)max_packet + (size_t)window * (2u + max_packet);
+}
+
+static uint8_t *slot(const shade_wire_tx *tx, uint16_t seq)
+{
+    return tx->mem + tx->stride + (size_t)(seq % tx->window) * (2u + tx->stride);
+}
+
+static void put16(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)(v >> 8);
+    p[1] = (uint8_t)v;
+}
+
+static uint16_t get16(const uint8_t *p) { return (uint16_t)(p[0] << 8 | p[1]); }
+
+/* COBS in blocks of at most 254 data bytes, so no second packet-sized buffer is needed; the
+ * bytes are the same as shade_cobs_encode() gives. */
+static int write_cobs(shade_wire_tx *tx, const uint8_t *p, size_t n)
+{
+    uint8_t block[256];
+    size_t k = 0; /* data bytes in the open block */
+    for (size_t i = 0; i <= n; i++) {
+        const int end = i == n;
+        if (!end && p[i] != 0) {
+            block[1 + k++] = p[i];
+            if (k < 254)
+                continue;
+        }
+        block[0] = (uint8_t)(k + 1); /* 0xFF: 254 bytes and no zero; else a zero follows */
+        if (end)
+            block[1 + k] = 0, k++; /* the delimiter rides with the last block */
+        if (tx->write(tx->user, block, k + 1))
+            return -1;
+        tx->stats.bytes += (uint32_t)(k + 1);
+        k = 0;
+    }
+    return 0;
+}
+
+static shade_wire_status send_raw(shade_wire_tx *tx, const uint8_t *pkt, size_t n)
+{
+    tx->stats.packets++;
+    return write_cobs(tx, pkt, n) ? SHADE_WIRE_ERR_IO : SHADE_WIRE_OK;
+}
+
+/* ---- back channel ---------------------------------------------------------------------- */
+
+static void handle_reply(shade_wire_tx *tx, const uint8_t *p, size_t n)
+{
+    uint8_t dec[48];
+    const long m = shade_cobs_decode(p, n, dec);
+    if (m < 5 || shade_crc16(0xFFFF, dec, (size_t)m - 2) != get16(dec + m - 2)) {
+        tx->stats.bad_replies++;
+        return;
+    }
+    const uint16_t in_flight = (uint16_t)(tx->seq - tx->base);
+    if (dec[0] == SHADE_WIRE_ACK && m >= 8) {
+        const uint16_t next = get16(dec + 3);
+        if ((uint16_t)(next - tx->base) <= in_flight) {
+            tx->base = next;
+            tx->credit = dec[5];
+        }
+    } else if (dec[0] == SHADE_WIRE_RESEND && m >= 7) {
+        const uint16_t next = get16(dec + 3);
+        if ((uint16_t)(next - tx->base) < in_flight) {
+            tx->base = next; /* everything before it arrived */
+            tx->stats.resend_requests++;
+            for (uint16_t s = tx->base; s != tx->seq; s++) {
+                const uint8_t *sl = slot(tx, s);
+                tx->stats.resent_packets++;
+                if (send_raw(tx, sl + 2, get16(sl)) != SHADE_WIRE_OK)
+                    tx->error = SHADE_WIRE_ERR_IO;
+            }
+        }
+    } else if (dec[0] == SHADE_WIRE_HELLO && m >= 16) {
+        if (dec[3] != SHADE_WIRE_VERSION) {
+            tx->error = SHADE_WIRE_ERR_VERSION;
+            return;
+        }
+        const uint16_t their_max = get16(dec + 10);
+        if (their_max >= 64 && their_max < tx->max_packet)
+            tx->max_packet = their_max; /* the memory layout keeps tx->stride */
+        tx->credit = dec[13];
+        tx->answered = 1;
+    } else {
+        tx->stats.bad_replies++;
+    }
+}
+
+/* Reads what the back channel has, waiting at most timeout_ms. Returns 1 if something came. */
+static int poll_replies(shade_wire_tx *tx, uint32_t timeout_ms)
+{
+    uint8_t buf[64];
+    const long got = tx->read(tx->user, buf, sizeof buf, timeout_ms);
+    if (got < 0) {
+        tx->error = SHADE_WIRE_ERR_IO;
+        return 0;
+    }
+    for (long i = 0; i < got; i++) {
+        if (buf[i] == 0) {
+            if (!tx->reply_overflow && tx->reply_len > 0)
+                handle_reply(tx, tx->reply, tx->reply_len);
+            tx->reply_len = 0;
+            tx->reply_overflow = 0;
+        } else if (tx->reply_len < sizeof tx->reply) {
+            tx->reply[tx->reply_len++] = buf[i];
+        } else {
+            tx->reply_overflow = 1;
+        }
+    }
+    return got > 0;
+}
+
+/* Waits until fewer than `limit` packets are unacknowledged, resending on silence. */
+static shade_wire_status wait_window(shade_wire_tx *tx, uint16_t limit)
+{
+    uint32_t silent = 0;
+    while ((uint16_t)(tx->seq - tx->base) > limit && tx->error == SHADE_WIRE_OK) {
+        if (poll_replies(tx, tx->timeout_ms)) {
+            silent = 0;
+            continue;
+        }
+        if (tx->error != SHADE_WIRE_OK)
+            break;
+        tx->stats.timeouts++;
+        if (++silent > tx->max_timeouts)
+            return tx->error = SHADE_WIRE_ERR_TIMEOUT;
+        const uint8_t zero = 0; /* a lone delimiter resynchronises the display first */
+        if (tx->write(tx->user, &zero, 1))
+            return tx->error = SHADE_WIRE_ERR_IO;
+        for (uint16_t s = tx->base; s != tx->seq; s++) {
+            const uint8_t *sl = slot(tx, s);
+            tx->stats.resent_packets++;
+            if (send_raw(tx, sl + 2, get16(sl)) != SHADE_WIRE_OK)
+                return tx->error = SHADE_WIRE_ERR_IO;
+        }
+    }
+    return tx->error;
+}
+
+/* Finishes the packet being built (payload of `n` bytes after the header) and sends it. */
+static shade_wire_status send_packet(shade_wire_tx *tx, uint8_t type, size_t n)
+{
+    if (tx->error != SHADE_WIRE_OK)
+        return tx->error;
+    uint8_t *p = tx->mem;
+    if (tx->mode == SHADE_WIRE_RELIABLE && type != SHADE_WIRE_HELLO) {
+        const uint8_t window = tx->credit && tx->credit < tx->window ? tx->credit : tx->window;
+        if (wait_window(tx, (uint16_t)(window - 1)) != SHADE_WIRE_OK)
+            return tx->error;
+    }
+    p[0] = type;
+    put16(p + 1, tx->seq);
+    const size_t len = HEADER + n;
+    put16(p + len, shade_crc16(0xFFFF, p, len));
+    if (tx->mode == SHADE_WIRE_RELIABLE && type != SHADE_WIRE_HELLO) {
+        uint8_t *sl = slot(tx, tx->seq);
+        put16(sl, (uint32_t)(len + TRAILER));
+        memcpy(sl + 2, p, len + TRAILER);
+    }
+    tx->seq++;
+    if (tx->mode == SHADE_WIRE_RELIABLE && type == SHADE_WIRE_HELLO)
+        tx->base = tx->seq;
+    if (send_raw(tx, p, len + TRAILER) != SHADE_WIRE_OK)
+        return tx->error = SHADE_WIRE_ERR_IO;
+    if (tx->mode == SHADE_WIRE_RELIABLE)
+        poll_replies(tx, 0); /* take whatever acknowledgements are already waiting */
+    return tx->error;
+}
+
+shade_wire_status shade_wire_tx_init(shade_wire_tx *tx, void *mem, uint16_t max_packet, uint8_t window,
+                                     uint8_t mode, uint8_t encoding, shade_wire_write_fn write,
+                                     shade_wire_read_fn read, void *user)
+{
+    memset(tx, 0, sizeof *tx);
+    if (!mem || !write || max_packet < 64 || max_packet > SHADE_WIRE_MAX_PACKET ||
+        (mode == SHADE_WIRE_RELIABLE && (!read || window == 0)) || encoding > SHADE_WIRE_DELTA)
+        return SHADE_WIRE_ERR_ARGS;
+    tx->mem = mem;
+    tx->max_packet = tx->stride = max_packet;
+    tx->window = mode == SHADE_WIRE_RELIABLE ? window : 0;
+    tx->mode = mode;
+    tx->encoding = encoding;
+    tx->write = write;
+    tx->read = read;
+    tx->user = user;
+    tx->timeout_ms = 200;
+    tx->max_timeouts = 25;
+    const uint8_t zero = 0;
+    return write(user, &zero, 1) ? SHADE_WIRE_ERR_IO : SHADE_WIRE_OK;
+}
+
+static shade_wire_status send_hello(shade_wire_tx *tx, uint16_t width, uint16_t height, shade_format f)
+{
+    uint8_t *q = tx->mem + HEADER;
+    q[0] = SHADE_WIRE_VERSION;
+    q[1] = tx->mode;
+    put16(q + 2, width);
+    put16(q + 4, height);
+    q[6] = (uint8_t)shade_wire_format_code(f);
+    put16(q + 7, tx->max_packet);
+    q[9] = (uint8_t)(1u | (tx->encoding == SHADE_WIRE_DELTA ? 2u : 0u));
+    q[10] = tx->window;
+    return send_packet(tx, SHADE_WIRE_HELLO, 11);
+}
+
+shade_wire_status shade_wire_tx_hello(shade_wire_tx *tx, uint16_t width, uint16_t height, shade_format f)
+{
+    if (tx->mode != SHADE_WIRE_RELIABLE)
+        return send_hello(tx, width, height, f);
+    tx->answered = 0;
+    for (uint32_t tries = 0; tries <= tx->max_timeouts; tries++) {
+        if (send_hello(tx, width, height, f) != SHADE_WIRE_OK)
+            return tx->error;
+        /* the first reply can take a second (QEMU polls its chardev slowly at first) */
+        for (int waited = 0; waited < 5 && !tx->answered && tx->error == SHADE_WIRE_OK; waited++)
+            poll_replies(tx, tx->timeout_ms);
+        if (tx->error != SHADE_WIRE_OK)
+            return tx->error;
+        if (tx->answered) {
+            tx->base = tx->seq;
+            return SHADE_WIRE_OK;
+        }
+        tx->stats.timeouts++;
+    }
+    return tx->error = SHADE_WIRE_ERR_TIMEOUT;
+}
+
+shade_wire_status shade_wire_tx_log(shade_wire_tx *tx, const char *text)
+{
+    size_t n = strlen(text);
+    if (n > (size_t)tx->max_packet - HEADER - TRAILER)
+        n = (size_t)tx->max_packet - HEADER - TRAILER;
+    memcpy(tx->mem + HEADER, text, n);
+    return send_packet(tx, SHADE_WIRE_LOG, n);
+}
+
+/* ---- the row sink ---------------------------------------------------------------------- */
+
+static int sink_begin(void *user, uint16_t w, uint16_t h, shade_format f)
+{
+    shade_wire_tx *tx = user;
+    tx->error = SHADE_WIRE_OK;
+    tx->frame++;
+    tx->width = w;
+    tx->height = h;
+    tx->format = f;
+    tx->frame_crc = 0;
+    uint8_t *q = tx->mem + HEADER;
+    put16(q, tx->frame);
+    put16(q + 2, w);
+    put16(q + 4, h);
+    q[6] = (uint8_t)shade_wire_format_code(f);
+    return send_packet(tx, SHADE_WIRE_FRAME_BEGIN, 7) != SHADE_WIRE_OK;
+}
+
+static int sink_row(void *user, uint16_t y, const uint8_t *px, uint16_t w)
+{
+    shade_wire_tx *tx = user;
+    const unsigned bpp = shade_format_bytes(tx->format);
+    tx->frame_crc = shade_crc32(tx->frame_crc, px, (size_t)w * bpp);
+    const size_t room = (size_t)tx->max_packet - HEADER - ROW_HEAD - TRAILER;
+    const uint16_t per = (uint16_t)(room / bpp);
+    for (uint16_t x = 0; x < w;) {
+        const uint16_t count = (uint16_t)(w - x < per ? w - x : per);
+        uint8_t *q = tx->mem + HEADER;
+        put16(q, tx->frame);
+        put16(q + 2, y);
+        put16(q + 4, x);
+        put16(q + 6, count);
+        size_t n = 0;
+        if (tx->encoding == SHADE_WIRE_DELTA)
+            n = shade_wire_delta_encode(px + (size_t)x * bpp, count, tx->format, q + ROW_HEAD, room);
+        q[8] = n ? SHADE_WIRE_DELTA : SHADE_WIRE_RAW;
+        if (!n) {
+            n = (size_t)count * bpp;
+            memcpy(q + ROW_HEAD, px + (size_t)x * bpp, n);
+        }
+        if (send_packet(tx, SHADE_WIRE_ROW, ROW_HEAD + n) != SHADE_WIRE_OK)
+            return 1;
+        x = (uint16_t)(x + count);
+    }
+    return 0;
+}
+
+static int sink_end(void *user)
+{
+    shade_wire_tx *tx = user;
+    uint8_t *q = tx->mem + HEADER;
+    put16(q, tx->frame);
+    put16(q + 2, tx->height);
+    q[4] = (uint8_t)(tx->frame_crc >> 24);
+    q[5] = (uint8_t)(tx->frame_crc >> 16);
+    q[6] = (uint8_t)(tx->frame_crc >> 8);
+    q[7] = (uint8_t)tx->frame_crc;
+    if (send_packet(tx, SHADE_WIRE_FRAME_END, 8) != SHADE_WIRE_OK)
+        return 1;
+    if (tx->mode == SHADE_WIRE_RELIABLE && wait_window(tx, 0) != SHADE_WIRE_OK)
+        return 1;
+    return 0;
+}
+
+shade_sink shade_wire_sink(shade_wire_tx *tx)
+{
+    const shade_sink s = {tx, sink_begin, sink_row, sink_end};
+    return s;
+}

@@ -1,0 +1,250 @@
+/* test_wire_faults.c - faults injected between encoder and decoder, on real rendered frames:
+ * byte flips, drops and insertions, duplicated and truncated packets, garbage between packets,
+ * at rates from 1e-5 to 1e-2 per byte. One-way: every damaged row is reported and no wrong
+ * pixel is ever accepted. Reliable: every frame ends bit-exact. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "faults.h"
+#include "frame_util.h"
+#include "scanshade/wire.h"
+#include "scene.h"
+
+#define W 320
+#define H 240
+#define BPP 2
+
+static uint8_t frames[3][W * H * BPP]; /* flat, Gouraud, Phong of the demo scene, RGB565 */
+
+static void render_frames(void)
+{
+    for (int m = 0; m < 3; m++) {
+        host_scene hs;
+        assert_true(scene_demo(&hs, (shade_shading)m, W, H));
+        host_image img = {0};
+        assert_int_equal(fu_render(&hs.scene, W, H, SHADE_RGB565, &img, NULL), SHADE_OK);
+        memcpy(frames[m], img.pixels, sizeof frames[m]);
+        image_free(&img);
+        scene_free(&hs);
+    }
+}
+
+/* The display side: what it received, row by row, checked against what was sent. */
+typedef struct display {
+    shade_wire_rx rx;
+    uint8_t got[W * H * BPP];
+    uint16_t frame_sent;     /* id of the frame the sender is on */
+    const uint8_t *truth;    /* that frame's pixels (frame id k carries frames[(k - 1) % 3]) */
+    uint32_t wrong_pixels;   /* pixels accepted that differ from the truth */
+    uint32_t rows_reported_missing, frames_reported, frames_complete, frames_skipped;
+    uint32_t unreported_bad_rows; /* a row neither correct nor reported missing */
+    uint32_t crc_ok_frames;
+} display;
+
+static void on_event(void *u, const shade_wire_event *ev)
+{
+    display *d = u;
+    if (ev->type == SHADE_WIRE_FRAME_BEGIN) {
+        d->frames_skipped += ev->frames_skipped;
+        memset(d->got, 0, sizeof d->got);
+    } else if (ev->type == SHADE_WIRE_ROW && ev->format == SHADE_RGB565) {
+        const uint8_t *truth = frames[(ev->frame + 2) % 3] + ((size_t)ev->y * W + ev->x) * BPP;
+        if (memcmp(ev->pixels, truth, (size_t)ev->count * BPP) != 0)
+            d->wrong_pixels++;
+        memcpy(d->got + ((size_t)ev->y * W + ev->x) * BPP, ev->pixels, (size_t)ev->count * BPP);
+    } else if (ev->type == SHADE_WIRE_FRAME_END) {
+        d->frames_reported++;
+        d->rows_reported_missing += ev->rows_missing;
+        d->crc_ok_frames += ev->crc_ok;
+        uint16_t missing[H];
+        const uint32_t nm = shade_wire_rx_missing(&d->rx, missing, H);
+        uint8_t is_missing[H] = {0};
+        for (uint32_t i = 0; i < nm && i < H; i++)
+            is_missing[missing[i]] = 1;
+        for (int y = 0; y < H; y++)
+            if (!is_missing[y] && memcmp(d->got + (size_t)y * W * BPP, frames[(ev->frame + 2) % 3] + (size_t)y * W * BPP, W * BPP) != 0)
+                d->unreported_bad_rows++;
+        d->frames_complete += nm == 0;
+    }
+}
+
+typedef struct link {
+    faults down, up;
+    display *d;
+    uint8_t *back;  /* bytes on the back channel waiting for the sender */
+    size_t back_len, back_cap;
+} link;
+
+static void deliver_down(void *u, const uint8_t *p, size_t n)
+{
+    link *l = u;
+    shade_wire_rx_feed(&l->d->rx, p, n);
+}
+
+static void deliver_up(void *u, const uint8_t *p, size_t n)
+{
+    link *l = u;
+    if (l->back_len + n > l->back_cap) {
+        l->back_cap = 2 * (l->back_len + n);
+        l->back = realloc(l->back, l->back_cap);
+    }
+    memcpy(l->back + l->back_len, p, n);
+    l->back_len += n;
+}
+
+static int tx_write(void *u, const uint8_t *p, size_t n)
+{
+    link *l = u;
+    faults_pass(&l->down, p, n, deliver_down, l);
+    return 0;
+}
+
+static int rx_reply(void *u, const uint8_t *p, size_t n)
+{
+    link *l = ((display *)u)->rx.user == u ? *(link **)((uint8_t *)u + sizeof(display)) : NULL;
+    (void)l;
+    (void)p;
+    (void)n;
+    return 0;
+}
+
+/* The back channel: the receiver's replies go through the upward fault injector. */
+static link *reply_link;
+static int reply_write(void *u, const uint8_t *p, size_t n)
+{
+    (void)u;
+    faults_pass(&reply_link->up, p, n, deliver_up, reply_link);
+    return 0;
+}
+
+/* The sender's read: whatever has come back; an empty channel is a timeout at once. */
+static long tx_read(void *u, uint8_t *p, size_t cap, uint32_t timeout_ms)
+{
+    (void)timeout_ms;
+    link *l = u;
+    const size_t n = l->back_len < cap ? l->back_len : cap;
+    memcpy(p, l->back, n);
+    memmove(l->back, l->back + n, l->back_len - n);
+    l->back_len -= n;
+    return (long)n;
+}
+
+static void run(double rate, int reliable, int frames_to_send)
+{
+    static uint8_t txmem[40000], rxmem[40000];
+    display *d = calloc(1, sizeof *d);
+    link l;
+    memset(&l, 0, sizeof l);
+    l.d = d;
+    reply_link = &l;
+    faults_init(&l.down, rate, rate * 50 > 0.3 ? 0.3 : rate * 50, 12345 + (uint64_t)(rate * 1e7));
+    faults_init(&l.up, rate, rate * 50 > 0.3 ? 0.3 : rate * 50, 777 + (uint64_t)(rate * 1e7));
+    shade_wire_rx_init(&d->rx, rxmem, 1024, W, H, on_event, d);
+    if (reliable) {
+        d->rx.reliable = 1;
+        d->rx.reply = reply_write;
+    }
+    shade_wire_tx tx;
+    assert_int_equal(shade_wire_tx_init(&tx, txmem, 1024, reliable ? 4 : 0,
+                                        reliable ? SHADE_WIRE_RELIABLE : SHADE_WIRE_ONE_WAY, SHADE_WIRE_DELTA,
+                                        tx_write, reliable ? tx_read : NULL, &l), SHADE_WIRE_OK);
+    tx.max_timeouts = 200;
+    if (reliable)
+        assert_int_equal(shade_wire_tx_hello(&tx, W, H, SHADE_RGB565), SHADE_WIRE_OK);
+    else
+        assert_int_equal(shade_wire_tx_hello(&tx, W, H, SHADE_RGB565), SHADE_WIRE_OK);
+    const shade_sink s = shade_wire_sink(&tx);
+    uint32_t exact = 0;
+    for (int i = 0; i < frames_to_send; i++) {
+        d->truth = frames[i % 3];
+        d->frame_sent = (uint16_t)(tx.frame + 1);
+        assert_int_equal(s.begin_frame(s.user, W, H, SHADE_RGB565), 0);
+        for (uint16_t y = 0; y < H; y++)
+            assert_int_equal(s.write_row(s.user, y, d->truth + (size_t)y * W * BPP, W), 0);
+        assert_int_equal(s.end_frame(s.user), 0);
+        if (reliable) {
+            /* the sender returns only when the display acknowledged everything */
+            exact += memcmp(d->got, d->truth, sizeof d->got) == 0;
+        }
+    }
+    /* one more frame flushes a lost FRAME_END of the last one in one-way mode */
+    if (!reliable) {
+        d->truth = frames[0];
+        d->frame_sent = (uint16_t)(tx.frame + 1);
+        s.begin_frame(s.user, W, H, SHADE_RGB565);
+    }
+    uint32_t errs = 0;
+    for (int e = 0; e < SHADE_WIRE_E_COUNT; e++)
+        errs += d->rx.errors[e];
+    print_message("%-8s rate %.0e: %u frames, %llu flips %llu drops %llu inserts %llu dup %llu trunc "
+                  "%llu garbage; decoder errors %u (crc %u cobs %u seq %u); ",
+                  reliable ? "reliable" : "one-way", rate, frames_to_send,
+                  (unsigned long long)(l.down.flips + l.up.flips), (unsigned long long)(l.down.drops + l.up.drops),
+                  (unsigned long long)(l.down.inserts + l.up.inserts), (unsigned long long)(l.down.duplicated + l.up.duplicated),
+                  (unsigned long long)(l.down.truncated + l.up.truncated), (unsigned long long)(l.down.garbage + l.up.garbage),
+                  errs, d->rx.errors[SHADE_WIRE_E_CRC], d->rx.errors[SHADE_WIRE_E_COBS], d->rx.errors[SHADE_WIRE_E_SEQ]);
+    if (reliable) {
+        print_message("%u/%d frames bit-exact, %u packets resent, %u timeouts, %u resend requests\n", exact,
+                      frames_to_send, tx.stats.resent_packets, tx.stats.timeouts, tx.stats.resend_requests);
+        assert_int_equal(exact, (uint32_t)frames_to_send);
+        assert_int_equal(d->wrong_pixels, 0);
+    } else {
+        print_message("%u frames reported (%u complete, %u CRC ok), %u rows reported lost, %u frames "
+                      "never began, wrong pixels accepted %u, bad rows unreported %u\n",
+                      d->frames_reported, d->frames_complete, d->crc_ok_frames, d->rows_reported_missing,
+                      d->frames_skipped, d->wrong_pixels, d->unreported_bad_rows);
+        assert_int_equal(d->wrong_pixels, 0);
+        assert_int_equal(d->unreported_bad_rows, 0);
+        /* every frame is accounted for: reported at its end, or known never to have begun */
+        assert_true(d->frames_reported + d->frames_skipped + 1 >= (uint32_t)frames_to_send);
+        /* and a fault costs a row or two, not whole frames */
+        const uint64_t injected = l.down.flips + l.down.drops + l.down.inserts + l.down.duplicated +
+                                  l.down.truncated + l.down.garbage;
+        assert_true(d->rows_reported_missing <= 3 * injected + 3);
+        if (rate == 0)
+            assert_int_equal(d->crc_ok_frames, (uint32_t)frames_to_send);
+    }
+    faults_free(&l.down);
+    faults_free(&l.up);
+    free(l.back);
+    free(d);
+}
+
+static void test_one_way(void **state)
+{
+    (void)state;
+    const double rates[] = {0, 1e-5, 1e-4, 1e-3, 1e-2};
+    for (size_t i = 0; i < sizeof rates / sizeof rates[0]; i++)
+        run(rates[i], 0, 24); /* 24 frames: 5760 rows per rate */
+}
+
+static void test_reliable(void **state)
+{
+    (void)state;
+    const double rates[] = {0, 1e-5, 1e-4, 1e-3, 1e-2};
+    for (size_t i = 0; i < sizeof rates / sizeof rates[0]; i++)
+        run(rates[i], 1, 12);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    render_frames();
+    return 0;
+}
+
+int main(void)
+{
+    (void)rx_reply;
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_one_way),
+        cmocka_unit_test(test_reliable),
+    };
+    return cmocka_run_group_tests_name("wire faults", tests, setup, NULL);
+}
