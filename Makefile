@@ -15,11 +15,11 @@ SRC_ONLY := $(shell $(CC) -mgeneral-regs-only -x c -c -o /dev/null /dev/null 2>/
 
 PKG_CFLAGS = $(shell pkg-config --cflags cmocka libserialport 2>/dev/null)
 STB_LIBS   = -lstb
-HOST_LIBS  = $(STB_LIBS) -lm
+HOST_LIBS  = $(STB_LIBS) $(shell pkg-config --libs libserialport 2>/dev/null) -lm
 TEST_LIBS  = $(shell pkg-config --libs cmocka 2>/dev/null) $(HOST_LIBS)
 
 LIB_SRC  := $(wildcard src/*.c)
-HOST_LIB_SRC := host/shapes.c host/scene.c host/image.c host/faults.c
+HOST_LIB_SRC := host/shapes.c host/scene.c host/image.c host/faults.c host/link.c
 TEST_SUPPORT := tests/ref.c tests/frame_util.c
 TESTS    := $(patsubst tests/%.c,%,$(filter-out $(TEST_SUPPORT),$(wildcard tests/test_*.c)))
 
@@ -31,7 +31,7 @@ TEST_OBJ = $(patsubst tests/%.c,$(OUT)/tests/%.o,$(TEST_SUPPORT))
 .SECONDARY:
 
 .PHONY: all deps demo test test-plain test-san bench clean
-all: deps $(OUT)/libscanshade.a $(OUT)/scanshade-demo
+all: deps $(OUT)/libscanshade.a $(OUT)/scanshade-demo $(OUT)/scanshade-display $(OUT)/scanshade
 
 # ---- dependencies: Debian packages, installed when missing --------------------------------
 DEB_FOR_cmocka := libcmocka-dev
@@ -68,9 +68,15 @@ $(OUT)/libscanshade.a: $(LIB_OBJ)
 
 # ---- host ---------------------------------------------------------------------------------
 $(OUT)/host/%.o: host/%.c $(wildcard include/scanshade/*.h host/*.h) | $(OUT)/host
-	$(CC) $(CPPFLAGS) -Ihost $(WARN) $(CFLAGS) $(PKG_CFLAGS) -c -o $@ $<
+	$(CC) $(CPPFLAGS) -Ihost $(WARN) -Wno-format-truncation $(CFLAGS) $(PKG_CFLAGS) -c -o $@ $<
 
 $(OUT)/scanshade-demo: $(OUT)/host/demo.o $(HOST_OBJ) $(OUT)/libscanshade.a
+	$(CC) $(CFLAGS) -o $@ $^ $(HOST_LIBS)
+
+$(OUT)/scanshade-display: $(OUT)/host/display.o $(HOST_OBJ) $(OUT)/libscanshade.a
+	$(CC) $(CFLAGS) -o $@ $^ $(HOST_LIBS)
+
+$(OUT)/scanshade: $(OUT)/host/cli.o $(HOST_OBJ) $(OUT)/libscanshade.a
 	$(CC) $(CFLAGS) -o $@ $^ $(HOST_LIBS)
 
 $(OUT)/bench: $(OUT)/host/bench.o $(HOST_OBJ) $(OUT)/libscanshade.a
@@ -86,7 +92,11 @@ $(OUT)/tests/%.o: tests/%.c $(wildcard include/scanshade/*.h host/*.h tests/*.h)
 $(OUT)/tests/test_%: $(OUT)/tests/test_%.o $(TEST_OBJ) $(HOST_OBJ) $(OUT)/libscanshade.a
 	$(CC) $(CFLAGS) -o $@ $^ $(TEST_LIBS)
 
-test-plain: $(addprefix $(OUT)/tests/,$(TESTS))
+# the libserialport-over-pty shim (tests only); built without sanitizers, as it is preloaded
+$(OUT)/tests/libspshim.so: tests/sp_shim.c | $(OUT)/tests
+	$(CC) -O2 -fPIC -shared -Wall -o $@ $< -ldl
+
+test-plain: $(addprefix $(OUT)/tests/,$(TESTS)) $(OUT)/tests/libspshim.so $(OUT)/scanshade $(OUT)/scanshade-display
 	@set -e; for t in $(TESTS); do echo "== $$t"; $(OUT)/tests/$$t; done
 
 SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer

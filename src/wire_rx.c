@@ -63,7 +63,7 @@ static void reply(shade_wire_rx *rx, uint8_t type, const uint8_t *payload, size_
     memcpy(p + 3, payload, n);
     put16(p + 3 + n, shade_crc16(0xFFFF, p, 3 + n));
     const size_t m = shade_cobs_encode(p, 5 + n, out);
-    rx->reply(rx->user, out, m);
+    rx->reply(rx->reply_user, out, m);
 }
 
 static void send_ack(shade_wire_rx *rx)

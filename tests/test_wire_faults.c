@@ -149,6 +149,7 @@ static void run(double rate, int reliable, int frames_to_send)
     if (reliable) {
         d->rx.reliable = 1;
         d->rx.reply = reply_write;
+        d->rx.reply_user = &l;
     }
     shade_wire_tx tx;
     assert_int_equal(shade_wire_tx_init(&tx, txmem, 1024, reliable ? 4 : 0,

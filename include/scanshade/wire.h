@@ -229,8 +229,9 @@ typedef struct shade_wire_rx {
     uint8_t encodings;            /* bit set: 1 raw, 2 delta */
     uint8_t reliable;             /* accept only the next seq; answer with ACK / RESEND */
     shade_wire_event_fn on_event;
+    void *user;                   /* for on_event */
     shade_wire_write_fn reply;    /* reliable: the back channel */
-    void *user;
+    void *reply_user;             /* for reply */
     /* state */
     uint8_t *pkt, *dec, *row;
     uint16_t *row_next_x;         /* per row: pixels received from x = 0 in order */

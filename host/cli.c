@@ -1,0 +1,236 @@
+/* cli.c - scanshade, the command-line renderer.
+ *
+ *   scanshade send [options]    render the demo scene and stream it to a display
+ */
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "link.h"
+#include "scanshade/wire.h"
+#include "scene.h"
+
+#define VERSION "scanshade 0.1 (wire protocol 1)"
+
+static const char usage[] =
+    "usage: scanshade COMMAND [options]\n"
+    "commands:\n"
+    "  send     render the built-in scene and stream it to a display (scanshade send --help)\n"
+    "  --help, --version\n";
+
+static const char send_usage[] =
+    "usage: scanshade send [options]\n"
+    "  --port DEV         a serial port through libserialport (e.g. /dev/ttyUSB0, /dev/pts/3)\n"
+    "  --baud N           its baud rate (default 921600)\n"
+    "  --connect PATH     a Unix socket to connect to\n"
+    "  --listen PATH      a Unix socket to accept one display on\n"
+    "  --to SPEC          any link (see scanshade-display): /dev/..., unix:PATH, fd:R,W, -\n"
+    "                     (default -: standard output)\n"
+    "  --shading MODE     flat, gouraud, phong or all (default all: one frame of each)\n"
+    "  --size WxH         frame size (default 320x240)\n"
+    "  --format F         rgb565, gray8 or rgb888 (default rgb565)\n"
+    "  --encoding E       raw or delta (default delta)\n"
+    "  --reliable         wait for acknowledgements and resend what is lost\n"
+    "  --window N         reliable: packets in flight (default 4)\n"
+    "  --timeout-ms N     reliable: resend after N ms without an answer (default 200)\n"
+    "  --packet N         largest packet in bytes (default 1024)\n"
+    "  --repeat N         send the frames N times (default 1)\n";
+
+static const char *const mode_name[3] = {"flat", "gouraud", "phong"};
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec / 1e9;
+}
+
+static int parse_format(const char *s, shade_format *f)
+{
+    if (!strcmp(s, "rgb565")) *f = SHADE_RGB565;
+    else if (!strcmp(s, "gray8")) *f = SHADE_GRAY8;
+    else if (!strcmp(s, "rgb888")) *f = SHADE_RGB888;
+    else return 0;
+    return 1;
+}
+
+static const char *wire_status_text(shade_wire_status s)
+{
+    switch (s) {
+    case SHADE_WIRE_OK: return "ok";
+    case SHADE_WIRE_ERR_IO: return "the link failed";
+    case SHADE_WIRE_ERR_TIMEOUT: return "the display did not answer (timeout)";
+    case SHADE_WIRE_ERR_VERSION: return "the display speaks another protocol version";
+    case SHADE_WIRE_ERR_REFUSED: return "the display refused the frame size or format";
+    case SHADE_WIRE_ERR_ARGS: return "bad settings";
+    }
+    return "unknown";
+}
+
+static int cmd_send(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"port", required_argument, 0, 'p'},     {"baud", required_argument, 0, 'b'},
+        {"connect", required_argument, 0, 'c'},  {"listen", required_argument, 0, 'l'},
+        {"to", required_argument, 0, 'T'},       {"shading", required_argument, 0, 's'},
+        {"size", required_argument, 0, 'z'},     {"format", required_argument, 0, 'f'},
+        {"encoding", required_argument, 0, 'e'}, {"reliable", no_argument, 0, 'r'},
+        {"window", required_argument, 0, 'w'},   {"timeout-ms", required_argument, 0, 't'},
+        {"packet", required_argument, 0, 'k'},   {"repeat", required_argument, 0, 'n'},
+        {"help", no_argument, 0, 'h'},           {0, 0, 0, 0},
+    };
+    char spec[4200] = "-";
+    int baud = 921600, reliable = 0, window = 4, timeout_ms = 200, packet = 1024, repeat = 1;
+    int first = 0, last = 2;
+    unsigned w = 320, h = 240;
+    shade_format format = SHADE_RGB565;
+    uint8_t encoding = SHADE_WIRE_DELTA;
+    optind = 1;
+    for (int c; (c = getopt_long(argc, argv, "", opts, NULL)) != -1;) {
+        switch (c) {
+        case 'p': case 'T': snprintf(spec, sizeof spec, "%s", optarg); break;
+        case 'b': baud = atoi(optarg); break;
+        case 'c': snprintf(spec, sizeof spec, "unix:%s", optarg); break;
+        case 'l': snprintf(spec, sizeof spec, "unix-listen:%s", optarg); break;
+        case 's':
+            if (!strcmp(optarg, "all"))
+                first = 0, last = 2;
+            else {
+                int m = -1;
+                for (int i = 0; i < 3; i++)
+                    if (!strcmp(optarg, mode_name[i]))
+                        m = i;
+                if (m < 0) {
+                    fprintf(stderr, "scanshade send: --shading takes flat, gouraud, phong or all\n");
+                    return 2;
+                }
+                first = last = m;
+            }
+            break;
+        case 'z':
+            if (sscanf(optarg, "%ux%u", &w, &h) != 2 || !w || !h || w > 4096 || h > 4096) {
+                fprintf(stderr, "scanshade send: --size wants WxH, each 1..4096\n");
+                return 2;
+            }
+            break;
+        case 'f':
+            if (!parse_format(optarg, &format)) {
+                fprintf(stderr, "scanshade send: --format takes rgb565, gray8 or rgb888\n");
+                return 2;
+            }
+            break;
+        case 'e':
+            if (strcmp(optarg, "raw") && strcmp(optarg, "delta")) {
+                fprintf(stderr, "scanshade send: --encoding takes raw or delta\n");
+                return 2;
+            }
+            encoding = strcmp(optarg, "raw") ? SHADE_WIRE_DELTA : SHADE_WIRE_RAW;
+            break;
+        case 'r': reliable = 1; break;
+        case 'w': window = atoi(optarg); break;
+        case 't': timeout_ms = atoi(optarg); break;
+        case 'k': packet = atoi(optarg); break;
+        case 'n': repeat = atoi(optarg); break;
+        case 'h': fputs(send_usage, stdout); return 0;
+        default: fputs(send_usage, stderr); return 2;
+        }
+    }
+    if (window < 1 || window > 64 || packet < 64 || packet > (int)SHADE_WIRE_MAX_PACKET || repeat < 1 ||
+        timeout_ms < 1) {
+        fprintf(stderr, "scanshade send: --window 1..64, --packet 64..%u, --repeat >= 1, --timeout-ms >= 1\n",
+                SHADE_WIRE_MAX_PACKET);
+        return 2;
+    }
+    char err[512];
+    host_link *link = link_open(spec, baud, 10000, err, sizeof err);
+    if (!link) {
+        fprintf(stderr, "scanshade send: %s\n", err);
+        return 2;
+    }
+    void *txmem = malloc(shade_wire_tx_size((uint16_t)packet, (uint8_t)window));
+    shade_wire_tx tx;
+    if (!txmem || shade_wire_tx_init(&tx, txmem, (uint16_t)packet, (uint8_t)window,
+                                     reliable ? SHADE_WIRE_RELIABLE : SHADE_WIRE_ONE_WAY, encoding,
+                                     link_wire_write, reliable ? link_wire_read : NULL, link) != SHADE_WIRE_OK) {
+        fprintf(stderr, "scanshade send: cannot start the link: %s\n", link_error(link));
+        free(txmem);
+        link_close(link);
+        return 1;
+    }
+    tx.timeout_ms = (uint32_t)timeout_ms;
+    const double t0 = now_s();
+    shade_wire_status ws = shade_wire_tx_hello(&tx, (uint16_t)w, (uint16_t)h, format);
+    if (ws != SHADE_WIRE_OK) {
+        fprintf(stderr, "scanshade send: %s%s%s\n", wire_status_text(ws), ws == SHADE_WIRE_ERR_IO ? ": " : "",
+                ws == SHADE_WIRE_ERR_IO ? link_error(link) : "");
+        free(txmem);
+        link_close(link);
+        return 1;
+    }
+    const shade_sink sink = shade_wire_sink(&tx);
+    int rc = 0;
+    uint32_t sent = 0;
+    for (int r = 0; r < repeat && rc == 0; r++)
+        for (int m = first; m <= last && rc == 0; m++) {
+            host_scene hs;
+            if (!scene_demo(&hs, (shade_shading)m, (uint16_t)w, (uint16_t)h)) {
+                fprintf(stderr, "scanshade send: out of memory\n");
+                rc = 1;
+                break;
+            }
+            shade_work_dims d;
+            shade_scene_dims(&hs.scene, (uint16_t)w, (uint16_t)h, format, &d);
+            const size_t bytes = shade_work_size(&d);
+            void *work = aligned_alloc(8, (bytes + 7) & ~(size_t)7);
+            const shade_target t = {(uint16_t)w, (uint16_t)h, format, &sink};
+            const shade_status s = work ? shade_render(&hs.scene, &t, work, bytes, NULL) : SHADE_ERR_WORK;
+            free(work);
+            scene_free(&hs);
+            if (s == SHADE_ERR_SINK) {
+                fprintf(stderr, "scanshade send: frame %u (%s): %s%s%s\n", tx.frame, mode_name[m],
+                        wire_status_text(tx.error), tx.error == SHADE_WIRE_ERR_IO ? ": " : "",
+                        tx.error == SHADE_WIRE_ERR_IO ? link_error(link) : "");
+                rc = 1;
+            } else if (s != SHADE_OK) {
+                fprintf(stderr, "scanshade send: render failed: %s\n", shade_status_text(s));
+                rc = 1;
+            } else {
+                sent++;
+            }
+        }
+    /* one-way: wait until the bytes have left; reliable: the acknowledgements already say so,
+     * and a display that has what it wanted may have gone */
+    if (!reliable && link_drain(link) != 0 && rc == 0) {
+        fprintf(stderr, "scanshade send: %s\n", link_error(link));
+        rc = 1;
+    }
+    const double t = now_s() - t0;
+    fprintf(stderr, "send: %u frame(s) of %ux%u to %s in %.2f s: %u bytes, %u packets, %u resent, %u timeouts\n",
+            sent, w, h, link_name(link), t, tx.stats.bytes, tx.stats.packets, tx.stats.resent_packets,
+            tx.stats.timeouts);
+    link_close(link);
+    free(txmem);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fputs(usage, stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        fputs(usage, stdout);
+        return 0;
+    }
+    if (!strcmp(argv[1], "--version")) {
+        puts(VERSION);
+        return 0;
+    }
+    if (!strcmp(argv[1], "send"))
+        return cmd_send(argc - 1, argv + 1);
+    fprintf(stderr, "scanshade: unknown command '%s'\n%s", argv[1], usage);
+    return 2;
+}

@@ -1,0 +1,275 @@
+/* display.c - scanshade-display: a display simulator. It receives frames over a serial port, a
+ * pty, a Unix socket or stdin, checks them, writes each one as a PNG, shows progress on a
+ * terminal and prints a summary. In one-way mode it exits non-zero when a frame arrived
+ * incomplete, naming the rows it lost. */
+#include <errno.h>
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "image.h"
+#include "link.h"
+#include "scanshade/wire.h"
+
+#define VERSION "scanshade-display 0.1 (wire protocol 1)"
+
+static const char usage[] =
+    "usage: scanshade-display [options]\n"
+    "  --port DEV       a serial port through libserialport (e.g. /dev/ttyUSB0)\n"
+    "  --baud N         its baud rate (default 921600)\n"
+    "  --pty            create a pseudo-terminal and print its path\n"
+    "  --listen PATH    accept one connection on a Unix socket\n"
+    "  --connect PATH   connect to a Unix socket (e.g. QEMU's -serial unix:PATH,server)\n"
+    "  --stdin          read from standard input (the default)\n"
+    "  --reliable       acknowledge packets and ask for lost ones (needs a back channel)\n"
+    "  --out DIR        write frame-NNNN.png there (default out/display)\n"
+    "  --raw            also write frame-NNNN.raw, the pixels exactly as received\n"
+    "  --frames N       stop after N frames\n"
+    "  --timeout SEC    give up when nothing arrives for SEC seconds (default 10)\n"
+    "  --max-size WxH   largest frame to accept (default 4096x4096)\n"
+    "  --list-ports     list the serial ports and exit\n"
+    "  --quiet          no progress line\n"
+    "  --help, --version\n";
+
+typedef struct display {
+    shade_wire_rx rx;
+    host_image img;
+    const char *out_dir;
+    int raw, quiet, tty;
+    uint32_t frames_seen, frames_ok, frames_incomplete, frames_lost;
+    uint64_t bytes;
+    struct timespec start, last_progress;
+    int failed_write;
+} display;
+
+static double seconds_since(const struct timespec *t)
+{
+    struct timespec now;
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    return (double)(now.tv_sec - t->tv_sec) + (double)(now.tv_nsec - t->tv_nsec) / 1e9;
+}
+
+static uint32_t total_errors(const shade_wire_rx *rx)
+{
+    uint32_t n = 0;
+    for (int e = 0; e < SHADE_WIRE_E_COUNT; e++)
+        n += rx->errors[e];
+    return n;
+}
+
+static void progress(display *d, int force)
+{
+    if (!d->tty || d->quiet)
+        return;
+    if (!force && seconds_since(&d->last_progress) < 0.1)
+        return;
+    clock_gettime(CLOCK_MONOTONIC, &d->last_progress);
+    const double t = seconds_since(&d->start);
+    uint32_t rows = 0;
+    for (uint32_t y = 0; y < d->rx.height; y++)
+        rows += d->rx.row_next_x[y] == d->rx.width;
+    fprintf(stderr, "\rframe %u  rows %u/%u  %llu bytes  %.1f KB/s  errors %u   ", d->rx.frame, rows,
+            d->rx.height, (unsigned long long)d->bytes, t > 0 ? (double)d->bytes / t / 1000.0 : 0.0,
+            total_errors(&d->rx));
+}
+
+static void on_event(void *user, const shade_wire_event *ev)
+{
+    display *d = user;
+    if (ev->type == SHADE_WIRE_HELLO) {
+        if (ev->version != SHADE_WIRE_VERSION)
+            fprintf(stderr, "display: the sender speaks protocol version %u, this display %u\n",
+                    ev->version, SHADE_WIRE_VERSION);
+    } else if (ev->type == SHADE_WIRE_FRAME_BEGIN) {
+        const shade_sink s = image_sink(&d->img);
+        if (s.begin_frame(s.user, ev->width, ev->height, ev->format))
+            d->failed_write = 1;
+        if (ev->frames_skipped) {
+            d->frames_lost += ev->frames_skipped;
+            fprintf(stderr, "\ndisplay: %u frame(s) before frame %u never began here\n", ev->frames_skipped, ev->frame);
+        }
+    } else if (ev->type == SHADE_WIRE_ROW && d->img.pixels) {
+        const unsigned bpp = shade_format_bytes(ev->format);
+        memcpy(d->img.pixels + ((size_t)ev->y * d->img.width + ev->x) * bpp, ev->pixels, (size_t)ev->count * bpp);
+        progress(d, 0);
+    } else if (ev->type == SHADE_WIRE_FRAME_END) {
+        d->frames_seen++;
+        char path[4200];
+        snprintf(path, sizeof path, "%s/frame-%04u.png", d->out_dir, ev->frame);
+        if (d->img.pixels && image_write_png(&d->img, path) != 0) {
+            fprintf(stderr, "\ndisplay: cannot write %s\n", path);
+            d->failed_write = 1;
+        }
+        if (d->raw && d->img.pixels) {
+            snprintf(path, sizeof path, "%s/frame-%04u.raw", d->out_dir, ev->frame);
+            FILE *f = fopen(path, "wb");
+            const size_t n = (size_t)d->img.width * d->img.height * shade_format_bytes(d->img.format);
+            if (!f || fwrite(d->img.pixels, 1, n, f) != n)
+                d->failed_write = 1;
+            if (f)
+                fclose(f);
+        }
+        progress(d, 1);
+        if (ev->crc_ok) {
+            d->frames_ok++;
+            if (!d->quiet)
+                fprintf(stderr, "%sframe %u: %ux%u complete, CRC-32 %08x ok -> %s/frame-%04u.png\n",
+                        d->tty ? "\n" : "", ev->frame, ev->width, ev->height, ev->crc32, d->out_dir, ev->frame);
+        } else {
+            d->frames_incomplete++;
+            uint16_t missing[32];
+            const uint32_t n = shade_wire_rx_missing(&d->rx, missing, 32);
+            fprintf(stderr, "%sframe %u: %s, %u row(s) missing:", d->tty ? "\n" : "", ev->frame,
+                    ev->end_lost ? "its end was lost" : n ? "incomplete" : "CRC-32 mismatch", n);
+            for (uint32_t i = 0; i < n && i < 32; i++)
+                fprintf(stderr, " %u", missing[i]);
+            fprintf(stderr, "%s\n", n > 32 ? " ..." : "");
+        }
+    } else if (ev->type == SHADE_WIRE_LOG && !d->quiet) {
+        fprintf(stderr, "%slog: %s\n", d->tty ? "\n" : "", ev->text);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"port", required_argument, 0, 'p'},  {"baud", required_argument, 0, 'b'},
+        {"pty", no_argument, 0, 'P'},          {"listen", required_argument, 0, 'l'},
+        {"connect", required_argument, 0, 'c'}, {"stdin", no_argument, 0, 's'},
+        {"reliable", no_argument, 0, 'r'},     {"out", required_argument, 0, 'o'},
+        {"raw", no_argument, 0, 'R'},          {"frames", required_argument, 0, 'n'},
+        {"timeout", required_argument, 0, 't'}, {"max-size", required_argument, 0, 'm'},
+        {"list-ports", no_argument, 0, 'L'},   {"quiet", no_argument, 0, 'q'},
+        {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
+        {0, 0, 0, 0},
+    };
+    char spec[4200] = "-";
+    int baud = 921600, reliable = 0, raw = 0, quiet = 0;
+    long frames = -1;
+    double timeout = 10;
+    unsigned max_w = 4096, max_h = 4096;
+    const char *out_dir = "out/display";
+    for (int c; (c = getopt_long(argc, argv, "", opts, NULL)) != -1;) {
+        switch (c) {
+        case 'p': snprintf(spec, sizeof spec, "%s", optarg); break;
+        case 'b': baud = atoi(optarg); break;
+        case 'P': snprintf(spec, sizeof spec, "pty"); break;
+        case 'l': snprintf(spec, sizeof spec, "unix-listen:%s", optarg); break;
+        case 'c': snprintf(spec, sizeof spec, "unix:%s", optarg); break;
+        case 's': snprintf(spec, sizeof spec, "-"); break;
+        case 'r': reliable = 1; break;
+        case 'o': out_dir = optarg; break;
+        case 'R': raw = 1; break;
+        case 'n': frames = atol(optarg); break;
+        case 't': timeout = atof(optarg); break;
+        case 'm':
+            if (sscanf(optarg, "%ux%u", &max_w, &max_h) != 2 || !max_w || !max_h || max_w > 4096 || max_h > 4096) {
+                fprintf(stderr, "scanshade-display: --max-size wants WxH up to 4096x4096\n");
+                return 2;
+            }
+            break;
+        case 'L': return link_list_ports(stdout) < 0 ? 2 : 0;
+        case 'q': quiet = 1; break;
+        case 'h': fputs(usage, stdout); return 0;
+        case 'V': puts(VERSION); return 0;
+        default: fputs(usage, stderr); return 2;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "scanshade-display: unexpected argument '%s'\n%s", argv[optind], usage);
+        return 2;
+    }
+    if (mkdir(out_dir, 0777) != 0 && errno != EEXIST) {
+        fprintf(stderr, "scanshade-display: cannot create %s: %s\n", out_dir, strerror(errno));
+        return 2;
+    }
+    char err[512];
+    host_link *link = link_open(spec, baud, (uint32_t)(timeout * 1000), err, sizeof err);
+    if (!link) {
+        fprintf(stderr, "scanshade-display: %s\n", err);
+        return 2;
+    }
+    if (strcmp(spec, "pty") == 0) {
+        printf("display: listening on %s\n", link_name(link));
+        fflush(stdout);
+    } else if (!quiet) {
+        fprintf(stderr, "display: reading %s\n", link_name(link));
+    }
+    display *d = calloc(1, sizeof *d);
+    void *mem = malloc(shade_wire_rx_size(SHADE_WIRE_MAX_PACKET, (uint16_t)max_w, (uint16_t)max_h));
+    if (!d || !mem) {
+        fprintf(stderr, "scanshade-display: out of memory\n");
+        return 2;
+    }
+    d->out_dir = out_dir;
+    d->raw = raw;
+    d->quiet = quiet;
+    d->tty = isatty(STDERR_FILENO);
+    shade_wire_rx_init(&d->rx, mem, SHADE_WIRE_MAX_PACKET, (uint16_t)max_w, (uint16_t)max_h, on_event, d);
+    d->rx.reliable = (uint8_t)reliable;
+    d->rx.reply = reliable ? link_wire_write : NULL;
+    d->rx.reply_user = link;
+    clock_gettime(CLOCK_MONOTONIC, &d->start);
+    d->last_progress = d->start;
+    struct timespec last_data = d->start;
+    int status = 0;
+    uint8_t buf[4096];
+    for (;;) {
+        if (frames >= 0 && d->frames_seen >= (uint32_t)frames)
+            break;
+        const long n = link_read(link, buf, sizeof buf, 100);
+        if (n < 0) {
+            if (d->bytes == 0 || (frames >= 0 && d->frames_seen < (uint32_t)frames)) {
+                fprintf(stderr, "\nscanshade-display: %s\n", link_error(link));
+                status = status ? status : 3;
+            }
+            break;
+        }
+        if (n == 0) {
+            if (seconds_since(&last_data) > timeout) {
+                fprintf(stderr, "%sscanshade-display: nothing arrived for %.1f s (the sender is silent)\n", d->bytes && d->tty ? "\n" : "", timeout);
+                status = 3;
+                break;
+            }
+            continue;
+        }
+        clock_gettime(CLOCK_MONOTONIC, &last_data);
+        d->bytes += (uint64_t)n;
+        shade_wire_rx_feed(&d->rx, buf, (size_t)n);
+    }
+    if (reliable && status == 0) {
+        /* Linger a moment: if our last ACK was lost the sender resends, and we answer again.
+         * Closing at once would also hang up a pty and flush that ACK from its buffer. */
+        struct timespec linger;
+        clock_gettime(CLOCK_MONOTONIC, &linger);
+        while (seconds_since(&linger) < 0.5) {
+            const long n = link_read(link, buf, sizeof buf, 50);
+            if (n < 0)
+                break;
+            if (n > 0)
+                shade_wire_rx_feed(&d->rx, buf, (size_t)n);
+        }
+    }
+    progress(d, 1);
+    const double t = seconds_since(&d->start);
+    fprintf(stderr, "%ssummary: %u frame(s) complete, %u incomplete, %u never began; %llu bytes in %.2f s",
+            d->tty && !quiet ? "\n" : "", d->frames_ok, d->frames_incomplete, d->frames_lost,
+            (unsigned long long)d->bytes, t);
+    for (int e = 0; e < SHADE_WIRE_E_COUNT; e++)
+        if (d->rx.errors[e])
+            fprintf(stderr, "; %u %s", d->rx.errors[e], shade_wire_error_name((shade_wire_error)e));
+    fprintf(stderr, "\n");
+    if (!status && (d->frames_incomplete || d->frames_lost || d->failed_write))
+        status = 1;
+    if (!status && frames > 0 && d->frames_seen < (uint32_t)frames)
+        status = 1;
+    link_close(link);
+    image_free(&d->img);
+    free(mem);
+    free(d);
+    return status;
+}
