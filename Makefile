@@ -19,8 +19,8 @@ HOST_LIBS  = $(STB_LIBS) $(shell pkg-config --libs libserialport 2>/dev/null) -l
 TEST_LIBS  = $(shell pkg-config --libs cmocka 2>/dev/null) $(HOST_LIBS)
 
 LIB_SRC  := $(wildcard src/*.c)
-HOST_LIB_SRC := host/shapes.c host/scene.c host/image.c host/faults.c host/link.c
-TEST_SUPPORT := tests/ref.c tests/frame_util.c
+HOST_LIB_SRC := host/shapes.c host/scene.c host/image.c host/faults.c host/link.c host/ref.c host/obj.c host/font.c
+TEST_SUPPORT := tests/frame_util.c
 TESTS    := $(patsubst tests/%.c,%,$(filter-out $(TEST_SUPPORT),$(wildcard tests/test_*.c)))
 
 LIB_OBJ  = $(patsubst src/%.c,$(OUT)/src/%.o,$(LIB_SRC))
@@ -76,7 +76,7 @@ $(OUT)/scanshade-demo: $(OUT)/host/demo.o $(HOST_OBJ) $(OUT)/libscanshade.a
 $(OUT)/scanshade-display: $(OUT)/host/display.o $(HOST_OBJ) $(OUT)/libscanshade.a
 	$(CC) $(CFLAGS) -o $@ $^ $(HOST_LIBS)
 
-$(OUT)/scanshade: $(OUT)/host/cli.o $(HOST_OBJ) $(OUT)/libscanshade.a
+$(OUT)/scanshade: $(OUT)/host/cli.o $(OUT)/host/model.o $(HOST_OBJ) $(OUT)/libscanshade.a
 	$(CC) $(CFLAGS) -o $@ $^ $(HOST_LIBS)
 
 $(OUT)/bench: $(OUT)/host/bench.o $(HOST_OBJ) $(OUT)/libscanshade.a
@@ -97,7 +97,7 @@ $(OUT)/tests/libspshim.so: tests/sp_shim.c | $(OUT)/tests
 	$(CC) -O2 -fPIC -shared -Wall -o $@ $< -ldl
 
 test-plain: $(addprefix $(OUT)/tests/,$(TESTS)) $(OUT)/tests/libspshim.so $(OUT)/scanshade $(OUT)/scanshade-display
-	@set -e; for t in $(TESTS); do echo "== $$t"; $(OUT)/tests/$$t; done
+	@set -e; for t in $(TESTS); do echo "== $$t"; SCANSHADE_BIN=$(OUT)/scanshade $(OUT)/tests/$$t; done
 
 SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 test-san:

@@ -1,6 +1,7 @@
 /* cli.c - scanshade, the command-line renderer.
  *
  *   scanshade send [options]    render the demo scene and stream it to a display
+ *   scanshade render | compare | info | mesh2c MODEL.obj ...   (model.c)
  */
 #include <getopt.h>
 #include <stdio.h>
@@ -8,6 +9,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "commands.h"
 #include "link.h"
 #include "scanshade/wire.h"
 #include "scene.h"
@@ -17,7 +19,13 @@
 static const char usage[] =
     "usage: scanshade COMMAND [options]\n"
     "commands:\n"
-    "  send     render the built-in scene and stream it to a display (scanshade send --help)\n"
+    "  render   MODEL.obj -o OUT.png: render a model (or stream it with --port)\n"
+    "  compare  MODEL.obj -o SHEET.png: flat, Gouraud and Phong side by side, their errors\n"
+    "           against the float reference, and an intensity profile along a scanline\n"
+    "  info     MODEL.obj: vertices, polygons, bounding box, work-area bytes\n"
+    "  mesh2c   MODEL.obj -o MESH.c: the mesh as const fixed-point C arrays for firmware\n"
+    "  send     render the built-in scene and stream it to a display\n"
+    "  (scanshade COMMAND --help for each one's options)\n"
     "  --help, --version\n";
 
 static const char send_usage[] =
@@ -231,6 +239,14 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "send"))
         return cmd_send(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "render"))
+        return cmd_render(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "compare"))
+        return cmd_compare(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "info"))
+        return cmd_info(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "mesh2c"))
+        return cmd_mesh2c(argc - 1, argv + 1);
     fprintf(stderr, "scanshade: unknown command '%s'\n%s", argv[1], usage);
     return 2;
 }

@@ -2,8 +2,8 @@
  * and conventions, written from the direct formulas (ratios of y down the edges, ratios of x
  * along the span, the illumination model in doubles), with a whole framebuffer. Tests hold
  * the fixed-point renderer against it. */
-#ifndef SCANSHADE_TESTS_REF_H
-#define SCANSHADE_TESTS_REF_H
+#ifndef SCANSHADE_HOST_REF_H
+#define SCANSHADE_HOST_REF_H
 
 #include "scanshade/render.h"
 

@@ -1,0 +1,10 @@
+/* commands.h - the scanshade subcommands that work on a model file (model.c). */
+#ifndef SCANSHADE_HOST_COMMANDS_H
+#define SCANSHADE_HOST_COMMANDS_H
+
+int cmd_render(int argc, char **argv);  /* scanshade render MODEL.obj -o out.png */
+int cmd_compare(int argc, char **argv); /* scanshade compare MODEL.obj -o sheet.png */
+int cmd_info(int argc, char **argv);    /* scanshade info MODEL.obj */
+int cmd_mesh2c(int argc, char **argv);  /* scanshade mesh2c MODEL.obj -o mesh.c */
+
+#endif

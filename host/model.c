@@ -1,0 +1,623 @@
+/* model.c - scanshade render, compare, info and mesh2c: the commands that take an OBJ file. */
+#include "commands.h"
+
+#include <ctype.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <stb/stb_image_write.h>
+
+#include "font.h"
+#include "image.h"
+#include "link.h"
+#include "obj.h"
+#include "ref.h"
+#include "scanshade/wire.h"
+#include "scene.h"
+
+typedef struct model_opts {
+    const char *model, *out, *name;
+    obj_options obj;
+    shade_shading shading;
+    uint16_t w, h;
+    shade_format format;
+    int have_eye;
+    double eye[3], target[3], fov_deg, yaw, pitch;
+    shade_light lights[SHADE_MAX_LIGHTS];
+    int nlights;
+    double colour[3], ka, kd, ks;
+    unsigned shininess;
+    int no_cull, reliable, baud, row;
+    char link[4200];
+} model_opts;
+
+static const char common_help[] =
+    "  --shading MODE       flat, gouraud or phong (default phong)\n"
+    "  --size WxH           image size (default 320x240)\n"
+    "  --format F           rgb565, gray8 or rgb888 (default rgb888)\n"
+    "  --eye X,Y,Z          camera position (default 0,1,4.8; the model is fitted to [-1,1])\n"
+    "  --target X,Y,Z       where it looks (default 0,0,0)\n"
+    "  --fov DEG            vertical field of view (default 40)\n"
+    "  --rotate YAW[,PITCH] turn the model, in degrees\n"
+    "  --light dir:X,Y,Z:R,G,B | point:X,Y,Z:R,G,B   up to 4 (default: a warm key and a cool fill)\n"
+    "  --colour R,G,B       material colour, 0..1 (default 0.8,0.75,0.7)\n"
+    "  --ambient K --diffuse K --specular K --shininess N   (default 0.15 0.75 0.5 32)\n"
+    "  --no-cull            draw back faces too\n"
+    "  --no-fit             keep the file's units instead of fitting to [-1,1]\n"
+    "  --weld               merge vertices at the same position (seams) before the normals\n"
+    "  --crease DEG         split normals across edges sharper than DEG degrees\n";
+
+static int parse3(const char *s, double v[3])
+{
+    char *e;
+    for (int i = 0; i < 3; i++) {
+        v[i] = strtod(s, &e);
+        if (e == s || !isfinite(v[i]))
+            return 0;
+        s = e;
+        if (i < 2) {
+            if (*s != ',')
+                return 0;
+            s++;
+        }
+    }
+    return *s == 0 || *s == ':';
+}
+
+static int parse_light(const char *s, shade_light *l)
+{
+    double v[3], c[3] = {1, 1, 1};
+    const char *rest;
+    if (!strncmp(s, "dir:", 4))
+        l->kind = SHADE_LIGHT_DIRECTIONAL, rest = s + 4;
+    else if (!strncmp(s, "point:", 6))
+        l->kind = SHADE_LIGHT_POINT, rest = s + 6;
+    else
+        return 0;
+    if (!parse3(rest, v))
+        return 0;
+    const char *col = strchr(rest, ':');
+    if (col && !parse3(col + 1, c))
+        return 0;
+    l->vec = (shade_vec3){shapes_q16(v[0]), shapes_q16(v[1]), shapes_q16(v[2])};
+    l->colour = (shade_rgb){shapes_q16(c[0]), shapes_q16(c[1]), shapes_q16(c[2])};
+    return 1;
+}
+
+enum { O_SHADING = 256, O_SIZE, O_FORMAT, O_EYE, O_TARGET, O_FOV, O_ROTATE, O_LIGHT, O_COLOUR, O_AMBIENT,
+       O_DIFFUSE, O_SPECULAR, O_SHININESS, O_NOCULL, O_NOFIT, O_WELD, O_CREASE, O_PORT, O_BAUD, O_CONNECT,
+       O_TO, O_RELIABLE, O_ROW, O_NAME, O_HELP };
+
+/* Parses the options every model command shares. Returns 0, 1 for --help (printed), or 2. */
+static int parse_opts(int argc, char **argv, model_opts *o, const char *cmd, const char *help)
+{
+    static const struct option opts[] = {
+        {"shading", 1, 0, O_SHADING}, {"size", 1, 0, O_SIZE}, {"format", 1, 0, O_FORMAT},
+        {"eye", 1, 0, O_EYE}, {"target", 1, 0, O_TARGET}, {"fov", 1, 0, O_FOV}, {"rotate", 1, 0, O_ROTATE},
+        {"light", 1, 0, O_LIGHT}, {"colour", 1, 0, O_COLOUR}, {"color", 1, 0, O_COLOUR},
+        {"ambient", 1, 0, O_AMBIENT}, {"diffuse", 1, 0, O_DIFFUSE}, {"specular", 1, 0, O_SPECULAR},
+        {"shininess", 1, 0, O_SHININESS}, {"no-cull", 0, 0, O_NOCULL}, {"no-fit", 0, 0, O_NOFIT},
+        {"weld", 0, 0, O_WELD}, {"crease", 1, 0, O_CREASE}, {"port", 1, 0, O_PORT}, {"baud", 1, 0, O_BAUD},
+        {"connect", 1, 0, O_CONNECT}, {"to", 1, 0, O_TO}, {"reliable", 0, 0, O_RELIABLE},
+        {"row", 1, 0, O_ROW}, {"name", 1, 0, O_NAME}, {"output", 1, 0, 'o'}, {"help", 0, 0, O_HELP},
+        {0, 0, 0, 0},
+    };
+    memset(o, 0, sizeof *o);
+    o->shading = SHADE_PHONG;
+    o->w = 320, o->h = 240;
+    o->format = SHADE_RGB888;
+    o->eye[0] = 0, o->eye[1] = 1.0, o->eye[2] = 4.8;
+    o->fov_deg = 40;
+    o->colour[0] = 0.8, o->colour[1] = 0.75, o->colour[2] = 0.7;
+    o->ka = 0.15, o->kd = 0.75, o->ks = 0.5, o->shininess = 32;
+    o->baud = 921600;
+    o->row = -1;
+    optind = 1;
+    for (int c; (c = getopt_long(argc, argv, "o:", opts, NULL)) != -1;) {
+        double v[3];
+        unsigned a, b;
+        switch (c) {
+        case 'o': o->out = optarg; break;
+        case O_SHADING:
+            if (!strcmp(optarg, "flat")) o->shading = SHADE_FLAT;
+            else if (!strcmp(optarg, "gouraud")) o->shading = SHADE_GOURAUD;
+            else if (!strcmp(optarg, "phong")) o->shading = SHADE_PHONG;
+            else goto bad;
+            break;
+        case O_SIZE:
+            if (sscanf(optarg, "%ux%u", &a, &b) != 2 || !a || !b || a > SHADE_MAX_SIZE || b > SHADE_MAX_SIZE)
+                goto bad;
+            o->w = (uint16_t)a, o->h = (uint16_t)b;
+            break;
+        case O_FORMAT:
+            if (!strcmp(optarg, "rgb565")) o->format = SHADE_RGB565;
+            else if (!strcmp(optarg, "gray8")) o->format = SHADE_GRAY8;
+            else if (!strcmp(optarg, "rgb888")) o->format = SHADE_RGB888;
+            else goto bad;
+            break;
+        case O_EYE: if (!parse3(optarg, o->eye)) goto bad; o->have_eye = 1; break;
+        case O_TARGET: if (!parse3(optarg, o->target)) goto bad; break;
+        case O_FOV: o->fov_deg = atof(optarg); if (!(o->fov_deg > 1 && o->fov_deg < 170)) goto bad; break;
+        case O_ROTATE: if (sscanf(optarg, "%lf,%lf", &o->yaw, &o->pitch) < 1) goto bad; break;
+        case O_LIGHT:
+            if (o->nlights == SHADE_MAX_LIGHTS || !parse_light(optarg, &o->lights[o->nlights]))
+                goto bad;
+            o->nlights++;
+            break;
+        case O_COLOUR: if (!parse3(optarg, v)) goto bad; memcpy(o->colour, v, sizeof v); break;
+        case O_AMBIENT: o->ka = atof(optarg); break;
+        case O_DIFFUSE: o->kd = atof(optarg); break;
+        case O_SPECULAR: o->ks = atof(optarg); break;
+        case O_SHININESS: o->shininess = (unsigned)atoi(optarg); if (!o->shininess || o->shininess > 1024) goto bad; break;
+        case O_NOCULL: o->no_cull = 1; break;
+        case O_NOFIT: o->obj.no_fit = 1; break;
+        case O_WELD: o->obj.weld = 1; break;
+        case O_CREASE: o->obj.crease_deg = atof(optarg); if (!(o->obj.crease_deg > 0 && o->obj.crease_deg < 180)) goto bad; break;
+        case O_PORT: case O_TO: snprintf(o->link, sizeof o->link, "%s", optarg); break;
+        case O_CONNECT: snprintf(o->link, sizeof o->link, "unix:%s", optarg); break;
+        case O_BAUD: o->baud = atoi(optarg); break;
+        case O_RELIABLE: o->reliable = 1; break;
+        case O_ROW: o->row = atoi(optarg); break;
+        case O_NAME: o->name = optarg; break;
+        case O_HELP: fputs(help, stdout); return 1;
+        default: goto bad;
+        }
+        continue;
+    bad:
+        fprintf(stderr, "scanshade %s: bad option %s%s%s (see scanshade %s --help)\n", cmd, argv[optind - 1],
+                optarg ? " " : "", optarg ? optarg : "", cmd);
+        return 2;
+    }
+    if (optind != argc - 1) {
+        fprintf(stderr, "scanshade %s: give one MODEL.obj (see scanshade %s --help)\n", cmd, cmd);
+        return 2;
+    }
+    o->model = argv[optind];
+    if (o->nlights == 0) {
+        parse_light("dir:-0.5,0.8,0.9:1,0.92,0.8", &o->lights[0]);
+        parse_light("dir:1,-0.2,0.6:0.25,0.3,0.45", &o->lights[1]);
+        o->nlights = 2;
+    }
+    return 0;
+}
+
+static int load(const model_opts *o, host_mesh *m, obj_info *info)
+{
+    char err[600];
+    if (obj_load(o->model, &o->obj, m, info, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
+static void make_scene(const model_opts *o, const host_mesh *m, shade_object *obj, shade_scene *s)
+{
+    memset(s, 0, sizeof *s);
+    obj->mesh = &m->mesh;
+    obj->model = shade_transform_identity();
+    const shade_mat3 ry = shade_mat3_rotate(1, (uint32_t)lround(o->yaw / 360.0 * 65536) & 0xFFFFu);
+    const shade_mat3 rx = shade_mat3_rotate(0, (uint32_t)lround(o->pitch / 360.0 * 65536) & 0xFFFFu);
+    obj->model.rot = shade_mat3_mul(&rx, &ry);
+    obj->material = scene_material(o->colour[0], o->colour[1], o->colour[2], o->ka, o->kd, o->ks, o->shininess);
+    s->objects = obj;
+    s->object_count = 1;
+    s->lights = o->lights;
+    s->light_count = (uint8_t)o->nlights;
+    s->ambient = (shade_rgb){SHADE_ONE_Q16, SHADE_ONE_Q16, SHADE_ONE_Q16};
+    s->background[0] = 16, s->background[1] = 18, s->background[2] = 28;
+    const shade_vec3 eye = {shapes_q16(o->eye[0]), shapes_q16(o->eye[1]), shapes_q16(o->eye[2])};
+    const shade_vec3 target = {shapes_q16(o->target[0]), shapes_q16(o->target[1]), shapes_q16(o->target[2])};
+    const shade_vec3 up = {0, SHADE_ONE_Q16, 0};
+    if (!shade_look_at(&s->camera.view, eye, target, up)) {
+        const shade_vec3 alt = {0, 0, -SHADE_ONE_Q16}; /* looking straight down or up */
+        shade_look_at(&s->camera.view, eye, target, alt);
+    }
+    const double ty = tan(o->fov_deg * M_PI / 360);
+    s->camera.tan_half_y = shapes_q16(ty);
+    s->camera.tan_half_x = shapes_q16(ty * o->w / o->h);
+    const double dist = sqrt(pow(o->eye[0] - o->target[0], 2) + pow(o->eye[1] - o->target[1], 2) +
+                             pow(o->eye[2] - o->target[2], 2));
+    s->camera.near = shapes_q16(fmax(0.01, fmin(1.0, dist / 20)));
+    s->shading = o->shading;
+    s->flags = o->no_cull ? SHADE_NO_CULL : 0;
+}
+
+/* A sink that passes rows on and shows progress on a terminal. */
+typedef struct progress_sink { const shade_sink *inner; uint16_t h; int tty; } progress_sink;
+
+static int ps_begin(void *u, uint16_t w, uint16_t h, shade_format f)
+{
+    progress_sink *p = u;
+    p->h = h;
+    return p->inner->begin_frame ? p->inner->begin_frame(p->inner->user, w, h, f) : 0;
+}
+
+static int ps_row(void *u, uint16_t y, const uint8_t *px, uint16_t w)
+{
+    progress_sink *p = u;
+    if (p->tty && (y % 16 == 0 || y + 1 == p->h))
+        fprintf(stderr, "\rrendering: row %u of %u (%u%%)", y + 1, p->h, (unsigned)(100u * (y + 1u) / p->h));
+    return p->inner->write_row(p->inner->user, y, px, w);
+}
+
+static int ps_end(void *u)
+{
+    progress_sink *p = u;
+    if (p->tty)
+        fprintf(stderr, "\n");
+    return p->inner->end_frame ? p->inner->end_frame(p->inner->user) : 0;
+}
+
+static shade_status render_to(const shade_scene *s, uint16_t w, uint16_t h, shade_format f, const shade_sink *sink,
+                              int show_progress, shade_stats *st)
+{
+    shade_work_dims d;
+    shade_scene_dims(s, w, h, f, &d);
+    /* a dry run finds the active edges the frame needs, so the work area is only that big */
+    d.edges = 0;
+    void *work = aligned_alloc(8, (shade_work_size(&d) + 7) & ~(size_t)7);
+    const shade_target dry = {w, h, f, NULL};
+    shade_stats probe;
+    shade_status r = work ? shade_render(s, &dry, work, shade_work_size(&d), &probe) : SHADE_ERR_WORK;
+    free(work);
+    if (r != SHADE_OK && r != SHADE_ERR_EDGES)
+        return r;
+    d.edges = probe.edges_needed;
+    const size_t bytes = shade_work_size(&d);
+    work = aligned_alloc(8, (bytes + 7) & ~(size_t)7);
+    if (!work)
+        return SHADE_ERR_WORK;
+    progress_sink ps = {sink, h, show_progress && isatty(STDERR_FILENO) && (uint32_t)w * h >= 500000u};
+    const shade_sink wrapped = {&ps, ps_begin, ps_row, ps_end};
+    const shade_target t = {w, h, f, &wrapped};
+    r = shade_render(s, &t, work, bytes, st);
+    free(work);
+    return r;
+}
+
+static void write_stdout(void *ctx, void *data, int size)
+{
+    (void)ctx;
+    fwrite(data, 1, (size_t)size, stdout);
+}
+
+static int save_rgb(const char *path, int w, int h, const uint8_t *rgb)
+{
+    if (!strcmp(path, "-"))
+        return stbi_write_png_to_func(write_stdout, NULL, w, h, 3, rgb, 3 * w) ? 0 : -1;
+    return image_write_rgb_png(path, (uint32_t)w, (uint32_t)h, rgb);
+}
+
+static const char render_help[] =
+    "usage: scanshade render MODEL.obj -o OUT.png [options]   (-o - writes the PNG to stdout)\n"
+    "       scanshade render MODEL.obj --port DEV [--baud N] [--reliable]   stream to a display\n"
+    "       (also --connect PATH or --to SPEC, as scanshade send)\n";
+
+int cmd_render(int argc, char **argv)
+{
+    model_opts o;
+    const int pr = parse_opts(argc, argv, &o, "render", render_help);
+    if (pr == 1) {
+        fputs(common_help, stdout);
+        return 0;
+    }
+    if (pr)
+        return 2;
+    if (!o.out && !o.link[0]) {
+        fprintf(stderr, "scanshade render: say where the image goes: -o OUT.png, -o - or --port DEV\n");
+        return 2;
+    }
+    host_mesh m;
+    obj_info info;
+    if (load(&o, &m, &info))
+        return 1;
+    shade_object obj;
+    shade_scene s;
+    make_scene(&o, &m, &obj, &s);
+    shade_stats st;
+    int rc = 0;
+    if (o.link[0]) {
+        char err[600];
+        host_link *l = link_open(o.link, o.baud, 10000, err, sizeof err);
+        if (!l) {
+            fprintf(stderr, "scanshade render: %s\n", err);
+            shapes_free(&m);
+            return 2;
+        }
+        void *mem = malloc(shade_wire_tx_size(1024, 4));
+        shade_wire_tx tx;
+        shade_wire_tx_init(&tx, mem, 1024, 4, o.reliable ? SHADE_WIRE_RELIABLE : SHADE_WIRE_ONE_WAY,
+                           SHADE_WIRE_DELTA, link_wire_write, o.reliable ? link_wire_read : NULL, l);
+        if (shade_wire_tx_hello(&tx, o.w, o.h, o.format) != SHADE_WIRE_OK) {
+            fprintf(stderr, "scanshade render: the display did not answer the hello (%s)\n", link_error(l));
+            rc = 1;
+        } else {
+            const shade_sink ws = shade_wire_sink(&tx);
+            const shade_status r = render_to(&s, o.w, o.h, o.format, &ws, 1, &st);
+            if (r != SHADE_OK) {
+                fprintf(stderr, "scanshade render: %s%s%s\n", shade_status_text(r), r == SHADE_ERR_SINK ? ": " : "",
+                        r == SHADE_ERR_SINK ? link_error(l) : "");
+                rc = 1;
+            } else if (!o.reliable) {
+                link_drain(l);
+            }
+        }
+        link_close(l);
+        free(mem);
+    } else {
+        host_image img = {0};
+        const shade_sink sink = image_sink(&img);
+        const shade_status r = render_to(&s, o.w, o.h, o.format, &sink, 1, &st);
+        if (r != SHADE_OK) {
+            fprintf(stderr, "scanshade render: %s\n", shade_status_text(r));
+            rc = 1;
+        } else {
+            uint8_t *rgb = malloc((size_t)o.w * o.h * 3);
+            for (uint32_t y = 0; rgb && y < o.h; y++)
+                for (uint32_t x = 0; x < o.w; x++)
+                    image_rgb(&img, x, y, rgb + 3 * ((size_t)y * o.w + x));
+            if (!rgb || save_rgb(o.out, o.w, o.h, rgb) != 0) {
+                fprintf(stderr, "scanshade render: cannot write %s\n", o.out);
+                rc = 1;
+            }
+            free(rgb);
+        }
+        image_free(&img);
+    }
+    if (rc == 0 && strcmp(o.out ? o.out : "", "-"))
+        fprintf(stderr, "render: %s, %u polygons (%u drawn, %u culled), %u pixels -> %s\n", o.model,
+                m.mesh.polygon_count, st.polygons_drawn, st.polygons_culled, st.pixels_covered,
+                o.link[0] ? o.link : o.out);
+    shapes_free(&m);
+    return rc;
+}
+
+/* ---- compare ---------------------------------------------------------------------------- */
+
+static const char compare_help[] =
+    "usage: scanshade compare MODEL.obj -o SHEET.png [options]\n"
+    "  flat, Gouraud and Phong side by side; under them each one's absolute difference from the\n"
+    "  float reference (x16, as a heat map); under those the intensity along one scanline for all\n"
+    "  three, where the slope breaks the eye sees as Mach bands show.\n"
+    "  --row Y              the scanline to plot (default: the middle)\n";
+
+static void heat(double v, uint8_t out[3]) /* 0..1 -> black, red, yellow, white */
+{
+    v = v < 0 ? 0 : v > 1 ? 1 : v;
+    out[0] = (uint8_t)lround(255 * fmin(1, 3 * v));
+    out[1] = (uint8_t)lround(255 * fmin(1, fmax(0, 3 * v - 1)));
+    out[2] = (uint8_t)lround(255 * fmin(1, fmax(0, 3 * v - 2)));
+}
+
+static void put(uint8_t *rgb, int W, int H, int x, int y, const uint8_t c[3])
+{
+    if (x >= 0 && y >= 0 && x < W && y < H)
+        memcpy(rgb + 3 * ((size_t)y * (size_t)W + (size_t)x), c, 3);
+}
+
+int cmd_compare(int argc, char **argv)
+{
+    model_opts o;
+    const int pr = parse_opts(argc, argv, &o, "compare", compare_help);
+    if (pr == 1) {
+        fputs(common_help, stdout);
+        return 0;
+    }
+    if (pr)
+        return 2;
+    if (!o.out) {
+        fprintf(stderr, "scanshade compare: give -o SHEET.png (or -o -)\n");
+        return 2;
+    }
+    host_mesh m;
+    obj_info info;
+    if (load(&o, &m, &info))
+        return 1;
+    const int w = o.w, h = o.h, gap = 6, label = 22, plot_h = 180;
+    const int row = o.row >= 0 && o.row < h ? o.row : h / 2;
+    const int W = 3 * w + 4 * gap, H = 2 * (h + label) + plot_h + label + 4 * gap;
+    uint8_t *sheet = calloc((size_t)W * (size_t)H, 3);
+    if (!sheet)
+        return 1;
+    for (size_t i = 0; i < (size_t)W * (size_t)H * 3; i += 3)
+        sheet[i] = 24, sheet[i + 1] = 26, sheet[i + 2] = 34;
+    static const char *const names[3] = {"FLAT", "GOURAUD", "PHONG"};
+    static const uint8_t white[3] = {235, 235, 235}, curve[3][3] = {{255, 110, 90}, {110, 220, 110}, {120, 160, 255}};
+    double *lum = calloc((size_t)w * 3, sizeof *lum);
+    int rc = 0;
+    for (int mode = 0; mode < 3 && rc == 0; mode++) {
+        o.shading = (shade_shading)mode;
+        shade_object obj;
+        shade_scene s;
+        make_scene(&o, &m, &obj, &s);
+        host_image img = {0};
+        const shade_sink sink = image_sink(&img);
+        shade_stats st;
+        if (render_to(&s, o.w, o.h, SHADE_RGB888, &sink, 0, &st) != SHADE_OK) {
+            fprintf(stderr, "scanshade compare: render failed\n");
+            rc = 1;
+            break;
+        }
+        ref_image ref;
+        if (!ref_render(&s, w, h, &ref)) {
+            rc = 1;
+            break;
+        }
+        const int x0 = gap + mode * (w + gap), y0 = gap + label, y1 = y0 + h + gap + label;
+        int maxd = 0;
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++) {
+                uint8_t px[3], d[3];
+                image_rgb(&img, (uint32_t)x, (uint32_t)y, px);
+                put(sheet, W, H, x0 + x, y0 + y, px);
+                int diff = 0;
+                const size_t i = (size_t)y * (size_t)w + (size_t)x;
+                for (int c = 0; c < 3; c++) {
+                    const int dd = abs((int)px[c] - (int)ref.rgb[3 * i + (size_t)c]);
+                    diff = dd > diff ? dd : diff;
+                }
+                maxd = diff > maxd ? diff : maxd;
+                heat(diff * 16 / 255.0, d);
+                put(sheet, W, H, x0 + x, y1 + y, d);
+                if (y == row)
+                    lum[(size_t)mode * (size_t)w + (size_t)x] = 0.299 * px[0] + 0.587 * px[1] + 0.114 * px[2];
+            }
+        for (int x = 0; x < w; x += 2) /* mark the plotted scanline */
+            put(sheet, W, H, x0 + x, y0 + row, white);
+        char text[96];
+        font_text(sheet, W, H, x0, gap + 4, 2, names[mode], curve[mode]);
+        snprintf(text, sizeof text, "%s - REF X16, MAX %d/255", names[mode], maxd);
+        font_text(sheet, W, H, x0, y1 - label + 6, 1, text, white);
+        ref_free(&ref);
+        image_free(&img);
+    }
+    /* the profile: luminance along the row, the three modes over one another */
+    const int py0 = gap + 2 * (h + label + gap) + label, px0 = gap;
+    const int pw = W - 2 * gap;
+    char text[96];
+    snprintf(text, sizeof text, "LUMINANCE ALONG ROW %d: FLAT, GOURAUD, PHONG", row);
+    font_text(sheet, W, H, px0, py0 - label + 6, 1, text, white);
+    static const uint8_t axis[3] = {90, 90, 100};
+    for (int x = 0; x < pw; x++)
+        put(sheet, W, H, px0 + x, py0 + plot_h - 1, axis);
+    for (int mode = 0; mode < 3 && rc == 0; mode++) {
+        int prev_y = -1;
+        for (int x = 0; x < pw; x++) {
+            const double sx = (double)x * (w - 1) / (pw - 1);
+            const double v = lum[(size_t)mode * (size_t)w + (size_t)lround(sx)];
+            const int y = py0 + plot_h - 1 - (int)lround(v / 255.0 * (plot_h - 2));
+            if (prev_y >= 0) /* join the points so steps show as steps */
+                for (int yy = prev_y < y ? prev_y : y; yy <= (prev_y > y ? prev_y : y); yy++)
+                    put(sheet, W, H, px0 + x, yy, curve[mode]);
+            put(sheet, W, H, px0 + x, y, curve[mode]);
+            prev_y = y;
+        }
+    }
+    if (rc == 0 && save_rgb(o.out, W, H, sheet) != 0) {
+        fprintf(stderr, "scanshade compare: cannot write %s\n", o.out);
+        rc = 1;
+    }
+    if (rc == 0 && strcmp(o.out, "-"))
+        fprintf(stderr, "compare: %s -> %s (%dx%d)\n", o.model, o.out, W, H);
+    free(lum);
+    free(sheet);
+    shapes_free(&m);
+    return rc;
+}
+
+/* ---- info and mesh2c -------------------------------------------------------------------- */
+
+static const char info_help[] = "usage: scanshade info MODEL.obj [--size WxH] [--shading MODE] [loader options]\n";
+
+int cmd_info(int argc, char **argv)
+{
+    model_opts o;
+    const int pr = parse_opts(argc, argv, &o, "info", info_help);
+    if (pr == 1) {
+        fputs(common_help, stdout);
+        return 0;
+    }
+    if (pr)
+        return 2;
+    host_mesh m;
+    obj_info info;
+    if (load(&o, &m, &info))
+        return 1;
+    printf("file:        %s (%u lines)\n", o.model, info.lines);
+    printf("in the file: %u vertices, %u normals, %u texture coordinates, %u faces\n", info.file_vertices,
+           info.file_normals, info.file_texcoords, info.file_faces);
+    printf("bounding box: (%g, %g, %g) .. (%g, %g, %g)\n", info.min[0], info.min[1], info.min[2], info.max[0],
+           info.max[1], info.max[2]);
+    printf("mesh:        %u vertices, %u polygons, normals %s%s\n", m.mesh.vertex_count, m.mesh.polygon_count,
+           info.own_normals ? "from the file" : o.obj.crease_deg > 0 ? "split at the crease angle" : "textbook averages",
+           o.obj.weld ? ", welded" : "");
+    printf("polygon sizes:");
+    for (int n = 3; n <= SHADE_MAX_POLY_VERTS; n++)
+        if (info.poly_size_count[n])
+            printf(" %u x %d-gon", info.poly_size_count[n], n);
+    if (info.fan_split)
+        printf(" (%u larger faces split into triangles)", info.fan_split);
+    printf("\n");
+    shade_object obj;
+    shade_scene s;
+    make_scene(&o, &m, &obj, &s);
+    shade_work_dims d;
+    shade_scene_dims(&s, o.w, o.h, o.format, &d);
+    const size_t worst = shade_work_size(&d);
+    d.edges = 0;
+    void *work = aligned_alloc(8, (shade_work_size(&d) + 7) & ~(size_t)7);
+    const shade_target dry = {o.w, o.h, o.format, NULL};
+    shade_stats st = {0};
+    shade_render(&s, &dry, work, shade_work_size(&d), &st);
+    free(work);
+    d.edges = st.edges_needed;
+    printf("work area at %ux%u (%s, default camera): %zu bytes (%u active edges at most); worst case %zu\n",
+           o.w, o.h, o.shading == SHADE_FLAT ? "flat" : o.shading == SHADE_GOURAUD ? "gouraud" : "phong",
+           shade_work_size(&d), st.edges_needed, worst);
+    shapes_free(&m);
+    return 0;
+}
+
+static const char mesh2c_help[] =
+    "usage: scanshade mesh2c MODEL.obj -o MESH.c [--name NAME] [loader options]\n"
+    "  writes the mesh as const fixed-point arrays (flash on a device) and a shade_mesh NAME\n";
+
+int cmd_mesh2c(int argc, char **argv)
+{
+    model_opts o;
+    const int pr = parse_opts(argc, argv, &o, "mesh2c", mesh2c_help);
+    if (pr == 1) {
+        fputs(common_help, stdout);
+        return 0;
+    }
+    if (pr)
+        return 2;
+    const char *name = o.name ? o.name : "mesh";
+    for (const char *c = name; *c; c++)
+        if (!(isalnum((unsigned char)*c) || *c == '_') || (c == name && isdigit((unsigned char)*c))) {
+            fprintf(stderr, "scanshade mesh2c: --name must be a C identifier\n");
+            return 2;
+        }
+    host_mesh m;
+    obj_info info;
+    if (load(&o, &m, &info))
+        return 1;
+    FILE *f = !o.out || !strcmp(o.out, "-") ? stdout : fopen(o.out, "w");
+    if (!f) {
+        fprintf(stderr, "scanshade mesh2c: cannot write %s\n", o.out);
+        return 1;
+    }
+    const shade_mesh *me = &m.mesh;
+    const uint32_t nidx = shade_mesh_poly_first(me, me->polygon_count);
+    fprintf(f, "/* %s: generated by scanshade mesh2c from %s. %u vertices, %u polygons. */\n", name, o.model,
+            me->vertex_count, me->polygon_count);
+    fprintf(f, "#include \"scanshade/mesh.h\"\n\n");
+    fprintf(f, "static const shade_vec3 %s_positions[%u] = {\n", name, me->vertex_count);
+    for (uint32_t i = 0; i < me->vertex_count; i++)
+        fprintf(f, "    {%d, %d, %d},\n", me->positions[i].x, me->positions[i].y, me->positions[i].z);
+    fprintf(f, "};\n\nstatic const shade_vec3_q14 %s_normals[%u] = {\n", name, me->vertex_count);
+    for (uint32_t i = 0; i < me->vertex_count; i++)
+        fprintf(f, "    {%d, %d, %d},\n", me->normals[i].x, me->normals[i].y, me->normals[i].z);
+    fprintf(f, "};\n\nstatic const uint16_t %s_indices[%u] = {\n", name, nidx);
+    for (uint32_t i = 0; i < nidx; i++)
+        fprintf(f, "%s%u,%s", i % 12 == 0 ? "    " : " ", me->indices[i], i % 12 == 11 || i + 1 == nidx ? "\n" : "");
+    fprintf(f, "};\n\nstatic const uint32_t %s_poly_start[%u] = {\n", name, me->polygon_count + 1);
+    for (uint32_t i = 0; i <= me->polygon_count; i++)
+        fprintf(f, "%s%u,%s", i % 12 == 0 ? "    " : " ", me->poly_start[i], i % 12 == 11 || i == me->polygon_count ? "\n" : "");
+    fprintf(f, "};\n\nconst shade_mesh %s = {%s_positions, %s_normals, %s_indices, %s_poly_start, %u, %u, 0};\n",
+            name, name, name, name, name, me->vertex_count, me->polygon_count);
+    const size_t flash = me->vertex_count * (sizeof(shade_vec3) + sizeof(shade_vec3_q14)) + nidx * 2u +
+                         (me->polygon_count + 1u) * 4u;
+    if (f != stdout)
+        fclose(f);
+    fprintf(stderr, "mesh2c: %s -> %s: %u vertices, %u polygons, %zu bytes of const data "
+            "(positions %zu, normals %zu, indices %u, polygon starts %u)\n", o.model, o.out ? o.out : "stdout",
+            me->vertex_count, me->polygon_count, flash, me->vertex_count * sizeof(shade_vec3),
+            me->vertex_count * sizeof(shade_vec3_q14), nidx * 2u, (me->polygon_count + 1u) * 4u);
+    shapes_free(&m);
+    return 0;
+}

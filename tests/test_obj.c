@@ -1,0 +1,317 @@
+/* test_obj.c - the OBJ loader: every face form, each error with its line number, a generated
+ * corpus of hostile files (no crash: this suite runs under ASan + UBSan too), the small OBJ
+ * files in tests/data rendered in every mode against the float reference, the crease angle,
+ * and mesh2c's output compiling. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "frame_util.h"
+#include "obj.h"
+#include "scene.h"
+
+static int load_text(const char *text, const obj_options *opt, host_mesh *m, obj_info *info, char *err)
+{
+    FILE *f = fmemopen((void *)text, strlen(text), "r");
+    assert_non_null(f);
+    const int r = obj_read(f, "t.obj", opt, m, info, err, 600);
+    fclose(f);
+    return r;
+}
+
+static void test_face_forms(void **state)
+{
+    (void)state;
+    static const char text[] =
+        "# every form\n"
+        "mtllib a.mtl\no thing\ng group\ns 1\nusemtl red\n"
+        "v 0 0 0\nv 2 0 0\nv 2 2 0\nv 0 2 0\nv 1 1 1.5 1.0\n" /* a w is allowed */
+        "vt 0 0\nvt 1 0 0\nvt 1 1\n"
+        "vn 0 0 1\n"
+        "f 1 2 3\n"               /* v */
+        "f 1/1 3/2 4/3\n"         /* v/vt */
+        "f 1//1 2//1 5//1\n"      /* v//vn */
+        "f 2/1/1 3/2/1 5/3/1\n"   /* v/vt/vn */
+        "f -5 -4 -1 -2\n"         /* negative, a quad */
+        "unknown statement here\n"
+        "f 1 2 3 4 5   # a comment after a pentagon\n";
+    obj_options opt = {0, 0, 0};
+    host_mesh m;
+    obj_info info;
+    char err[600];
+    assert_int_equal(load_text(text, &opt, &m, &info, err), 0);
+    assert_int_equal(info.file_vertices, 5);
+    assert_int_equal(info.file_texcoords, 3);
+    assert_int_equal(info.file_faces, 6);
+    assert_int_equal(m.mesh.polygon_count, 6);
+    assert_int_equal(info.poly_size_count[3], 4);
+    assert_int_equal(info.poly_size_count[4], 1);
+    assert_int_equal(info.poly_size_count[5], 1);
+    assert_false(info.own_normals); /* not every corner has a vn: the textbook normals */
+    /* fitted to [-1, 1]: x spans 0..2, so 1.0 maps to 0 and 2.0 to 1 */
+    assert_int_equal(m.mesh.positions[m.mesh.indices[1]].x, 65536);
+    /* the quad from negative indices is vertices 1 2 5 4 */
+    const uint32_t q = 4;
+    assert_int_equal(shade_mesh_poly_count(&m.mesh, q), 4);
+    assert_int_equal(shade_mesh_check(&m.mesh), 0);
+    shapes_free(&m);
+}
+
+static void test_own_normals_and_crlf(void **state)
+{
+    (void)state;
+    obj_options opt = {0, 0, 0};
+    host_mesh m;
+    obj_info info;
+    char err[600];
+    assert_int_equal(obj_load("tests/data/mixed.obj", &opt, &m, &info, err, sizeof err), 0);
+    assert_true(info.own_normals);
+    /* vertex 1 is used with two different normals, so it becomes two vertices */
+    assert_int_equal(m.mesh.vertex_count, 4 + 5);
+    for (uint32_t v = 0; v < m.mesh.vertex_count; v++) {
+        const shade_vec3_q14 n = m.mesh.normals[v];
+        const double l = sqrt((double)n.x * n.x + (double)n.y * n.y + (double)n.z * n.z) / 16384;
+        assert_true(fabs(l - 1) < 2e-4);
+    }
+    shapes_free(&m);
+    assert_int_equal(obj_load("tests/data/crlf_no_newline.obj", &opt, &m, &info, err, sizeof err), 0);
+    assert_int_equal(m.mesh.polygon_count, 1);
+    assert_int_equal(info.lines, 4);
+    shapes_free(&m);
+}
+
+static void test_errors_name_the_line(void **state)
+{
+    (void)state;
+    static const struct { const char *text; const char *want; } cases[] = {
+        {"v 0 0 0\nv 1 x 0\n", "t.obj:2: 'x' is not a number"},
+        {"v 0 0 0\nv 1 nan 0\n", "t.obj:2: 'nan' is not a finite number"},
+        {"v 0 0 inf\n", "t.obj:1: 'inf' is not a finite number"},
+        {"v 0 0\n", "t.obj:1: 'v' needs 3 numbers, found 2"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 4\n", "t.obj:5: vertex index 4 is out of range (the file has 3 vertices)"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n", "t.obj:4: vertex index 0 (OBJ counts from 1)"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", "t.obj:4: a face needs at least 3 vertices, this one has 2"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n", "t.obj:4: vertex index -4 reaches before the first (only 3 so far)"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999\n", "t.obj:4: vertex index 99999999999 is out of range"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//2\n", "t.obj:5: normal index 2 is out of range (the file has 1 normals)"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/ 2 3a\n", "t.obj:4: '3a' is not a vertex index"},
+        {"v 0 0 0\nv 1 0 0\n", "t.obj:3: no faces"},
+        {"# nothing\n", "t.obj:2: no vertices"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        obj_options opt = {0, 0, 0};
+        host_mesh m;
+        char err[600] = "";
+        assert_int_equal(load_text(cases[i].text, &opt, &m, NULL, err), -1);
+        if (strncmp(err, cases[i].want, strlen(cases[i].want)) != 0)
+            fail_msg("case %zu: got \"%s\", want \"%s\"", i, err, cases[i].want);
+    }
+    /* too large for the fixed-point range without fitting: say the limit */
+    obj_options nofit = {1, 0, 0};
+    host_mesh m;
+    char err[600];
+    assert_int_equal(load_text("v 0 0 0\nv 40000 0 0\nv 0 1 0\nf 1 2 3\n", &nofit, &m, NULL, err), -1);
+    assert_non_null(strstr(err, "32767"));
+    obj_options opt = {0, 0, 0};
+    assert_int_equal(obj_load("/no/such/file.obj", &opt, &m, NULL, err, sizeof err), -1);
+    assert_non_null(strstr(err, "/no/such/file.obj: cannot open"));
+    char zero[] = "v 0 0 0\nv 1\0 0 0\n";
+    FILE *f = fmemopen(zero, sizeof zero - 1, "r");
+    assert_int_equal(obj_read(f, "t.obj", &opt, &m, NULL, err, sizeof err), -1);
+    fclose(f);
+    assert_non_null(strstr(err, "t.obj:2:"));
+}
+
+static uint64_t rng_state = 0x3C6EF372FE94F82Bu;
+static uint32_t rnd(void)
+{
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return (uint32_t)((rng_state * 2685821657736338717u) >> 32);
+}
+
+static void test_hostile_corpus(void **state)
+{
+    (void)state;
+    /* a valid file to cut and mutate */
+    char *valid = malloc(1 << 16);
+    size_t n = 0;
+    for (int i = 0; i < 40; i++)
+        n += (size_t)sprintf(valid + n, "v %d.5 %d -%d.25e-1\n", i % 7, i % 5, i);
+    n += (size_t)sprintf(valid + n, "vn 0 0 1\nvt 0 1\n");
+    for (int i = 1; i + 2 <= 40; i++)
+        n += (size_t)sprintf(valid + n, "f %d/1/1 %d//1 -%d\n", i, i + 1, 40 - i);
+    uint32_t loaded = 0, refused = 0;
+    const size_t cap = 8u << 20; /* room for the million-vertex face */
+    char *buf = malloc(cap);
+    for (int round = 0; round < 3000; round++) {
+        size_t len = 0;
+        const int kind = round % 5;
+        if (kind == 0) { /* truncated anywhere */
+            len = rnd() % n;
+            memcpy(buf, valid, len);
+        } else if (kind == 1) { /* binary garbage */
+            len = rnd() % 3000;
+            for (size_t i = 0; i < len; i++)
+                buf[i] = (char)rnd();
+        } else if (kind == 2) { /* mutated */
+            len = n;
+            memcpy(buf, valid, n);
+            for (int e = 0; e < 20; e++)
+                buf[rnd() % len] = "0123456789 -+./\n#ef\r\0vx"[rnd() % 24];
+        } else if (kind == 3) { /* huge and negative indices */
+            len = (size_t)sprintf(buf, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf %u %d %u\n", rnd(), -(int)(rnd() % 10), rnd() % 5);
+        } else { /* a face of a million vertices (the indices repeat the three there are) */
+            len = (size_t)sprintf(buf, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf");
+            for (int i = 0; i < (round == 4 ? 1000000 : 2000) && len + 16 < cap; i++)
+                len += (size_t)sprintf(buf + len, " %d", 1 + i % 3);
+            buf[len++] = '\n';
+        }
+        FILE *f = fmemopen(buf, len ? len : 1, "r");
+        if (!len)
+            fgetc(f); /* an empty file */
+        obj_options opt = {round % 2, round % 3 == 0, round % 4 == 0 ? 30.0 : 0.0};
+        host_mesh m;
+        char err[600];
+        if (obj_read(f, "h.obj", &opt, &m, NULL, err, sizeof err) == 0) {
+            loaded++;
+            assert_int_equal(shade_mesh_check(&m.mesh), 0);
+            shapes_free(&m);
+        } else {
+            refused++;
+            assert_non_null(strstr(err, "h.obj:"));
+        }
+        fclose(f);
+    }
+    print_message("hostile corpus: %u loaded, %u refused with a file:line message\n", loaded, refused);
+    assert_true(loaded > 0 && refused > 0);
+    free(buf);
+    free(valid);
+}
+
+/* The small files in tests/data, every mode, against the float reference. */
+static void test_data_files_against_reference(void **state)
+{
+    (void)state;
+    static const char *const files[] = {"tests/data/cube.obj", "tests/data/mixed.obj"};
+    for (size_t fi = 0; fi < 2; fi++)
+        for (int mode = 0; mode < 3; mode++) {
+            obj_options opt = {0, 0, 0};
+            host_mesh m;
+            char err[600];
+            assert_int_equal(obj_load(files[fi], &opt, &m, NULL, err, sizeof err), 0);
+            host_scene hs;
+            assert_true(scene_demo(&hs, (shade_shading)mode, 320, 240));
+            hs.objects[0].mesh = &m.mesh;
+            hs.objects[0].model.move = (shade_vec3){0, 0, 0};
+            hs.objects[0].model.rot = shade_mat3_rotate(1, 5000);
+            hs.objects[0].model.scale = SHADE_ONE_Q16 * 3 / 2;
+            hs.scene.object_count = 1;
+            hs.scene.flags = fi == 1 ? SHADE_NO_CULL : 0;
+            static const uint8_t bg[3] = {255, 0, 255};
+            memcpy(hs.scene.background, bg, 3);
+            host_image img = {0};
+            assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_RGB888, &img, NULL), SHADE_OK);
+            ref_image ref;
+            assert_true(ref_render(&hs.scene, 320, 240, &ref));
+            fu_compare c;
+            const uint32_t tol = mode == SHADE_PHONG ? 2 : 1;
+            fu_compare_frames(&img, &ref, tol, &c);
+            print_message("%s mode %d: covered %u, boundary mismatch %u, max diff %u, PSNR %.1f\n", files[fi], mode,
+                          c.covered_fixed, c.coverage_mismatch + c.boundary_diff, c.max_diff, c.psnr);
+            assert_true(c.covered_ref > 1000);
+            assert_true(c.coverage_mismatch + c.boundary_diff <= c.covered_ref / 500);
+            assert_true(c.max_diff <= tol);
+            ref_free(&ref);
+            image_free(&img);
+            scene_free(&hs);
+            shapes_free(&m);
+        }
+}
+
+/* Gouraud on the cube: with --crease 30 every face is flat; without, its corners are averaged. */
+static uint32_t distinct_colours_on_face(double crease)
+{
+    obj_options opt = {0, 0, crease};
+    host_mesh m;
+    char err[600];
+    assert_int_equal(obj_load("tests/data/cube.obj", &opt, &m, NULL, err, sizeof err), 0);
+    if (crease > 0)
+        assert_int_equal(m.mesh.vertex_count, 24); /* each corner split three ways */
+    else
+        assert_int_equal(m.mesh.vertex_count, 8);
+    host_scene hs;
+    assert_true(scene_demo(&hs, SHADE_GOURAUD, 64, 64));
+    hs.objects[0].mesh = &m.mesh;
+    hs.objects[0].model = shade_transform_identity();
+    hs.scene.object_count = 1;
+    hs.scene.light_count = 1; /* one directional light: a flat face is one intensity */
+    hs.objects[0].material.specular = 0;
+    shade_look_at(&hs.scene.camera.view, (shade_vec3){0, 0, 5 * SHADE_ONE_Q16}, (shade_vec3){0, 0, 0},
+                  (shade_vec3){0, SHADE_ONE_Q16, 0});
+    host_image img = {0};
+    assert_int_equal(fu_render(&hs.scene, 64, 64, SHADE_RGB888, &img, NULL), SHADE_OK);
+    /* the front face fills the middle of the image */
+    uint32_t distinct = 0;
+    uint8_t seen[64][3];
+    for (uint32_t y = 24; y < 40; y++)
+        for (uint32_t x = 24; x < 40; x++) {
+            uint8_t p[3];
+            image_rgb(&img, x, y, p);
+            uint32_t k = 0;
+            while (k < distinct && memcmp(seen[k], p, 3) != 0)
+                k++;
+            if (k == distinct && distinct < 64)
+                memcpy(seen[distinct++], p, 3);
+        }
+    image_free(&img);
+    scene_free(&hs);
+    shapes_free(&m);
+    return distinct;
+}
+
+static void test_crease_angle(void **state)
+{
+    (void)state;
+    const uint32_t sharp = distinct_colours_on_face(30), smooth = distinct_colours_on_face(0);
+    print_message("cube front face under Gouraud: %u colour(s) with --crease 30, %u without\n", sharp, smooth);
+    assert_int_equal(sharp, 1);
+    assert_true(smooth > 4);
+}
+
+static void test_mesh2c_compiles(void **state)
+{
+    (void)state;
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "%s mesh2c tests/data/mixed.obj --name mixed_mesh -o /tmp/scanshade-mesh2c.c 2>/dev/null && "
+             "cc -std=c11 -Wall -Werror -Iinclude -c /tmp/scanshade-mesh2c.c -o /tmp/scanshade-mesh2c.o",
+             getenv("SCANSHADE_BIN") ? getenv("SCANSHADE_BIN") : "build/scanshade");
+    assert_int_equal(system(cmd), 0);
+    FILE *f = fopen("/tmp/scanshade-mesh2c.c", "r");
+    assert_non_null(f);
+    char line[256];
+    int found = 0;
+    while (fgets(line, sizeof line, f))
+        found |= strstr(line, "const shade_mesh mixed_mesh = {") != NULL;
+    fclose(f);
+    assert_true(found);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_face_forms),          cmocka_unit_test(test_own_normals_and_crlf),
+        cmocka_unit_test(test_errors_name_the_line), cmocka_unit_test(test_hostile_corpus),
+        cmocka_unit_test(test_data_files_against_reference), cmocka_unit_test(test_crease_angle),
+        cmocka_unit_test(test_mesh2c_compiles),
+    };
+    return cmocka_run_group_tests_name("obj", tests, NULL, NULL);
+}
