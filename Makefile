@@ -40,6 +40,10 @@ DEB_FOR_stb := libstb-dev
 deps:
 	@missing=""; \
 	command -v pkg-config >/dev/null 2>&1 || missing="pkg-config"; \
+	command -v arm-none-eabi-gcc >/dev/null 2>&1 || missing="$$missing gcc-arm-none-eabi"; \
+	[ -f /usr/lib/arm-none-eabi/newlib/libc_nano.a ] || [ -f "$$(arm-none-eabi-gcc -print-file-name=libc_nano.a 2>/dev/null)" ] \
+	  || missing="$$missing libnewlib-arm-none-eabi"; \
+	command -v qemu-system-arm >/dev/null 2>&1 || missing="$$missing qemu-system-arm"; \
 	for pc in cmocka libserialport stb; do \
 	  pkg-config --exists $$pc 2>/dev/null || case $$pc in \
 	    cmocka) missing="$$missing $(DEB_FOR_cmocka)";; \
@@ -55,6 +59,7 @@ deps:
 	  else \
 	    echo "deps: missing$$missing; this is not a Debian/Ubuntu system, please install the" >&2; \
 	    echo "deps: equivalents of: libcmocka-dev libserialport-dev libstb-dev pkg-config" >&2; \
+	    echo "deps: and for the firmware: gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm" >&2; \
 	    exit 1; \
 	  fi; \
 	fi
@@ -104,12 +109,50 @@ test-san:
 	$(MAKE) --no-print-directory OUT=build/san CFLAGS="$(SAN_FLAGS)" test-plain
 
 test: deps
+	$(MAKE) --no-print-directory firmware-check
 	$(MAKE) --no-print-directory test-plain
 	$(MAKE) --no-print-directory test-san
 	@echo "make test: all suites passed (plain and ASan+UBSan)"
 
+# ---- firmware: bare-metal Cortex-M images, run end to end in QEMU by make test ------------
+ARM_CC   := arm-none-eabi-gcc
+FW_DIR   := firmware/build
+FW_CFLAGS := -std=c11 -Os -g -Wall -Wextra -Wconversion -Wshadow -ffunction-sections -fdata-sections \
+             -mthumb -mfloat-abi=soft -Iinclude -Ifirmware
+FW_LDFLAGS := -nostartfiles --specs=nano.specs -Wl,--gc-sections -Lfirmware/link
+FW_SRC   := firmware/startup.c firmware/main.c $(LIB_SRC)
+
+# board, cpu, board source, linker script, width, height, scene, extra flags
+define FW_BOARD
+$(FW_DIR)/$(1)/scene.c: build/scanshade
+	@mkdir -p $$(@D)
+	build/scanshade scene2c $(7) --size $(5)x$(6) --name fw_scene -o $$@
+$(FW_DIR)/$(1)/scanshade.elf: $(FW_SRC) $(3) $(FW_DIR)/$(1)/scene.c firmware/link/$(4) $(wildcard include/scanshade/*.h firmware/*.h)
+	$(ARM_CC) $(FW_CFLAGS) $(8) -mcpu=$(2) -DBOARD_NAME='"$(1)"' -DFW_WIDTH=$(5) -DFW_HEIGHT=$(6) $(FW_LDFLAGS) \
+	  -Tfirmware/link/$(4) -Wl,-Map=$$(@:.elf=.map) -o $$@ $(FW_SRC) $(3) $(FW_DIR)/$(1)/scene.c -lc -lgcc
+$(FW_DIR)/$(1)/scanshade-reliable.elf: $(FW_SRC) $(3) $(FW_DIR)/$(1)/scene.c firmware/link/$(4) $(wildcard include/scanshade/*.h firmware/*.h)
+	$(ARM_CC) $(FW_CFLAGS) $(8) -mcpu=$(2) -DBOARD_NAME='"$(1)"' -DFW_WIDTH=$(5) -DFW_HEIGHT=$(6) -DFW_RELIABLE=1 \
+	  $(FW_LDFLAGS) -Tfirmware/link/$(4) -o $$@ $(FW_SRC) $(3) $(FW_DIR)/$(1)/scene.c -lc -lgcc
+FW_ELFS += $(FW_DIR)/$(1)/scanshade.elf $(FW_DIR)/$(1)/scanshade-reliable.elf
+endef
+$(eval $(call FW_BOARD,mps2-an385,cortex-m3,firmware/boards/mps2.c,mps2.ld,320,240,demo))
+$(eval $(call FW_BOARD,mps2-an386,cortex-m4,firmware/boards/mps2.c,mps2.ld,320,240,demo))
+$(eval $(call FW_BOARD,mps2-an500,cortex-m7,firmware/boards/mps2.c,mps2.ld,320,240,demo))
+# 16 KB of RAM: polygons of at most 8 vertices keep the clipper's stack small
+$(eval $(call FW_BOARD,microbit,cortex-m0,firmware/boards/microbit.c,microbit.ld,160,128,small,-DSHADE_MAX_POLY_VERTS=8))
+
+.PHONY: firmware firmware-check
+firmware: $(FW_ELFS)
+	@arm-none-eabi-size $(filter %/scanshade.elf,$(FW_ELFS))
+
+# integer-only, checked on the linked images: no soft-float helper may be in them
+firmware-check: firmware
+	@bad=$$(for e in $(FW_ELFS); do arm-none-eabi-nm $$e | grep -E ' __([a-z]+(sf|df)[a-z0-9]*|aeabi_[fd][a-z0-9]*)$$' | sed "s|^|$$e: |"; done); \
+	if [ -n "$$bad" ]; then echo "firmware-check: soft-float helpers linked in:"; echo "$$bad"; exit 1; fi; \
+	echo "firmware-check: no soft-float helpers in $(words $(FW_ELFS)) images"
+
 # ---- benchmark ----------------------------------------------------------------------------
-bench: deps $(OUT)/bench
+bench: deps $(OUT)/bench firmware $(OUT)/scanshade-display
 	@command -v valgrind >/dev/null || { echo "bench: valgrind is needed (apt-get install valgrind)"; exit 1; }
 	$(OUT)/bench
 
@@ -117,4 +160,4 @@ $(OUT)/src $(OUT)/host $(OUT)/tests:
 	mkdir -p $@
 
 clean:
-	rm -rf build out
+	rm -rf build out firmware/build

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "obj.h"
 #include "scanshade/wire.h"
 #include "scene.h"
 #include <time.h>
@@ -156,8 +157,156 @@ static double decode_stream(int times, uint64_t *bytes)
     return (double)(b.tv_sec - a.tv_sec) + (double)(b.tv_nsec - a.tv_nsec) / 1e9;
 }
 
+/* ---- real meshes ------------------------------------------------------------------------ */
+
+/* The model fitted to [-1, 1], seen from (0, 1, 4.8) as scanshade render shows it. */
+static int model_scene(host_scene *hs, host_mesh *m, const char *path, shade_shading mode, uint16_t w, uint16_t h)
+{
+    char err[600];
+    const obj_options opt = {0, 0, 0};
+    if (obj_load(path, &opt, m, NULL, err, sizeof err) != 0 || !scene_demo(hs, mode, w, h))
+        return -1;
+    hs->objects[0].mesh = &m->mesh;
+    hs->objects[0].model = shade_transform_identity();
+    hs->objects[0].model.rot = shade_mat3_rotate(1, 3000);
+    hs->scene.object_count = 1;
+    shade_look_at(&hs->scene.camera.view, (shade_vec3){0, SHADE_ONE_Q16, 48 * SHADE_ONE_Q16 / 10},
+                  (shade_vec3){0, 0, 0}, (shade_vec3){0, SHADE_ONE_Q16, 0});
+    return 0;
+}
+
+static int render_model(const char *path, shade_shading mode, uint16_t w, uint16_t h, int frames, shade_stats *st,
+                        size_t *measured)
+{
+    host_scene hs;
+    host_mesh m;
+    if (model_scene(&hs, &m, path, mode, w, h))
+        return -1;
+    shade_work_dims d;
+    shade_scene_dims(&hs.scene, w, h, SHADE_RGB565, &d);
+    d.edges = 4096;
+    void *work = aligned_alloc(8, (shade_work_size(&d) + 7) & ~(size_t)7);
+    const shade_sink sink = {NULL, NULL, null_row, NULL};
+    const shade_target t = {w, h, SHADE_RGB565, &sink};
+    int rc = work ? 0 : -1;
+    for (int i = 0; i < frames && rc == 0; i++)
+        rc = shade_render(&hs.scene, &t, work, shade_work_size(&d), st) == SHADE_OK ? 0 : -1;
+    d.edges = st->edges_needed;
+    *measured = shade_work_size(&d);
+    free(work);
+    scene_free(&hs);
+    shapes_free(&m);
+    return rc;
+}
+
+static long long callgrind_cmd(const char *args)
+{
+    char out[64], cmd[2048];
+    snprintf(out, sizeof out, "/tmp/scanshade-cgm.%d", (int)getpid());
+    snprintf(cmd, sizeof cmd, "valgrind --tool=callgrind --callgrind-out-file=%s %s >/dev/null 2>&1", out, args);
+    long long total = -1;
+    FILE *f = system(cmd) == 0 ? fopen(out, "r") : NULL;
+    char line[512];
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "summary: %lld", &total) == 1)
+            break;
+    if (f)
+        fclose(f);
+    remove(out);
+    return total;
+}
+
+static void model_figures(const char *self)
+{
+    static const char *const models[2] = {"teapot", "stanford-bunny"};
+    static const uint16_t sizes[2][2] = {{320, 240}, {1024, 768}};
+    for (int k = 0; k < 2; k++) {
+        char path[256];
+        snprintf(path, sizeof path, "../shared/models/%s.obj", models[k]);
+        FILE *probe = fopen(path, "r");
+        if (!probe) {
+            printf("bench: %s skipped (../shared/models/ is not here)\n", models[k]);
+            continue;
+        }
+        fclose(probe);
+        for (int sz = 0; sz < 2; sz++)
+            for (int m = 0; m < 3; m++) {
+                shade_stats st;
+                size_t measured;
+                const uint16_t w = sizes[sz][0], h = sizes[sz][1];
+                if (render_model(path, (shade_shading)m, w, h, 1, &st, &measured)) {
+                    printf("bench: %s render failed\n", models[k]);
+                    continue;
+                }
+                char a1[1024], a3[1024];
+                snprintf(a1, sizeof a1, "%s --child-model %s %u %u %d 1", self, path, w, h, m);
+                snprintf(a3, sizeof a3, "%s --child-model %s %u %u %d 3", self, path, w, h, m);
+                const long long one = callgrind_cmd(a1), three = callgrind_cmd(a3);
+                const char *name = models[k];
+                printf("bench: %s_%ux%u_%s_covered_pixels %u px\n", name, w, h, mode_name[m], st.pixels_covered);
+                if (one > 0 && three > 0)
+                    printf("bench: %s_%ux%u_%s_instructions_per_covered_pixel %.2f instr/px (3 frames - 1, / 2)\n",
+                           name, w, h, mode_name[m], (double)(three - one) / 2.0 / st.pixels_covered);
+                printf("bench: %s_%ux%u_%s_work_area_measured %zu bytes (%u active edges)\n", name, w, h,
+                       mode_name[m], measured, st.edges_needed);
+            }
+    }
+}
+
+/* ---- firmware under QEMU ------------------------------------------------------------------ */
+
+/* Each board's one-way image under -icount shift=0 (one guest instruction per virtual
+ * nanosecond, so the ticks are exact and repeatable); the figures come from its LOG packets. */
+static void firmware_figures(const char *self)
+{
+    static const struct { const char *board; double instr_per_tick; } boards[] = {
+        {"mps2-an385", 40.0}, {"mps2-an386", 40.0}, {"microbit", 62.5}};
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s", self);
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        *slash = 0;
+    if (system("qemu-system-arm --version >/dev/null 2>&1") != 0) {
+        printf("bench: firmware skipped (qemu-system-arm is not installed)\n");
+        return;
+    }
+    for (size_t b = 0; b < sizeof boards / sizeof boards[0]; b++) {
+        char cmd[8192];
+        snprintf(cmd, sizeof cmd,
+                 "d=$(mktemp -d); (qemu-system-arm -M %s -nographic -monitor none -semihosting -icount shift=0 "
+                 "-kernel firmware/build/%s/scanshade.elf -serial unix:$d/s,server=on,wait=on >/dev/null 2>&1 &); "
+                 "for i in $(seq 100); do [ -S $d/s ] && break; sleep 0.05; done; "
+                 "%s/scanshade-display --connect $d/s --out $d --timeout 30 2>&1 | grep 'log:'; rm -rf $d",
+                 boards[b].board, boards[b].board, dir);
+        FILE *p = popen(cmd, "r");
+        char line[512];
+        while (p && fgets(line, sizeof line, p)) {
+            char board[64], mode[16];
+            unsigned frame, ticks, covered, bytes, resent, work, stack;
+            if (sscanf(line, "log: %63s frame %u %15[a-z]: ticks %u covered %u bytes %u resent %u work %u stack %u",
+                       board, &frame, mode, &ticks, &covered, &bytes, &resent, &work, &stack) != 9)
+                continue;
+            printf("bench: fw_%s_%s_ticks_per_frame %u ticks (%.0f guest instructions)\n", board, mode, ticks,
+                   ticks * boards[b].instr_per_tick);
+            printf("bench: fw_%s_%s_ticks_per_covered_pixel %.2f ticks (%.1f instructions)\n", board, mode,
+                   (double)ticks / covered, ticks * boards[b].instr_per_tick / covered);
+            printf("bench: fw_%s_%s_bytes_per_frame %u bytes\n", board, mode, bytes);
+            if (frame == 3)
+                printf("bench: fw_%s_work_area %u bytes, stack high-water %u bytes\n", board, work, stack);
+        }
+        if (p)
+            pclose(p);
+    }
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 7 && strcmp(argv[1], "--child-model") == 0) {
+        shade_stats st;
+        size_t measured;
+        return render_model(argv[2], (shade_shading)atoi(argv[5]), (uint16_t)atoi(argv[3]), (uint16_t)atoi(argv[4]),
+                            atoi(argv[6]), &st, &measured) ? 1 : 0;
+    }
     if (argc == 3 && strcmp(argv[1], "--child-decode") == 0) {
         uint64_t bytes;
         decode_stream(atoi(argv[2]), &bytes);
@@ -213,5 +362,7 @@ int main(int argc, char **argv)
     if (counts[0] > 0 && counts[1] > 0)
         printf("bench: wire_decoder_instructions_per_byte %.2f instr/B\n",
                (double)(counts[1] - counts[0]) / (double)(bytes / 200 * 10));
+    firmware_figures(argv[0]);
+    model_figures(argv[0]);
     return 0;
 }

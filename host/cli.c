@@ -24,6 +24,7 @@ static const char usage[] =
     "           against the float reference, and an intensity profile along a scanline\n"
     "  info     MODEL.obj: vertices, polygons, bounding box, work-area bytes\n"
     "  mesh2c   MODEL.obj -o MESH.c: the mesh as const fixed-point C arrays for firmware\n"
+    "  scene2c  demo|small -o SCENE.c: a built-in scene as const C data for firmware\n"
     "  send     render the built-in scene and stream it to a display\n"
     "  (scanshade COMMAND --help for each one's options)\n"
     "  --help, --version\n";
@@ -247,6 +248,8 @@ int main(int argc, char **argv)
         return cmd_info(argc - 1, argv + 1);
     if (!strcmp(argv[1], "mesh2c"))
         return cmd_mesh2c(argc - 1, argv + 1);
+    if (!strcmp(argv[1], "scene2c"))
+        return cmd_scene2c(argc - 1, argv + 1);
     fprintf(stderr, "scanshade: unknown command '%s'\n%s", argv[1], usage);
     return 2;
 }

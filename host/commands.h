@@ -6,5 +6,6 @@ int cmd_render(int argc, char **argv);  /* scanshade render MODEL.obj -o out.png
 int cmd_compare(int argc, char **argv); /* scanshade compare MODEL.obj -o sheet.png */
 int cmd_info(int argc, char **argv);    /* scanshade info MODEL.obj */
 int cmd_mesh2c(int argc, char **argv);  /* scanshade mesh2c MODEL.obj -o mesh.c */
+int cmd_scene2c(int argc, char **argv); /* scanshade scene2c demo|small -o scene.c */
 
 #endif

@@ -11,6 +11,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "faults.h"
 #include "image.h"
 #include "link.h"
 #include "scanshade/wire.h"
@@ -31,9 +32,34 @@ static const char usage[] =
     "  --frames N       stop after N frames\n"
     "  --timeout SEC    give up when nothing arrives for SEC seconds (default 10)\n"
     "  --max-size WxH   largest frame to accept (default 4096x4096)\n"
+    "  --faults RATE    inject faults into the link on this side (flips, drops, insertions per\n"
+    "                   byte at RATE; duplicated, truncated, garbage packets), both directions\n"
+    "  --seed N         the fault injector's seed (default 1)\n"
     "  --list-ports     list the serial ports and exit\n"
     "  --quiet          no progress line\n"
     "  --help, --version\n";
+
+/* The fault injector between the link and the receiver, when --faults is given. */
+typedef struct faulty { faults down, up; host_link *link; shade_wire_rx *rx; } faulty;
+
+static void to_receiver(void *u, const uint8_t *p, size_t n)
+{
+    faulty *f = u;
+    shade_wire_rx_feed(f->rx, p, n);
+}
+
+static void to_link(void *u, const uint8_t *p, size_t n)
+{
+    faulty *f = u;
+    link_write(f->link, p, n);
+}
+
+static int faulty_reply(void *u, const uint8_t *p, size_t n)
+{
+    faulty *f = u;
+    faults_pass(&f->up, p, n, to_link, f);
+    return 0;
+}
 
 typedef struct display {
     shade_wire_rx rx;
@@ -144,13 +170,15 @@ int main(int argc, char **argv)
         {"raw", no_argument, 0, 'R'},          {"frames", required_argument, 0, 'n'},
         {"timeout", required_argument, 0, 't'}, {"max-size", required_argument, 0, 'm'},
         {"list-ports", no_argument, 0, 'L'},   {"quiet", no_argument, 0, 'q'},
+        {"faults", required_argument, 0, 'F'}, {"seed", required_argument, 0, 'S'},
         {"help", no_argument, 0, 'h'},         {"version", no_argument, 0, 'V'},
         {0, 0, 0, 0},
     };
     char spec[4200] = "-";
     int baud = 921600, reliable = 0, raw = 0, quiet = 0;
     long frames = -1;
-    double timeout = 10;
+    double timeout = 10, fault_rate = 0;
+    unsigned long seed = 1;
     unsigned max_w = 4096, max_h = 4096;
     const char *out_dir = "out/display";
     for (int c; (c = getopt_long(argc, argv, "", opts, NULL)) != -1;) {
@@ -174,6 +202,8 @@ int main(int argc, char **argv)
             break;
         case 'L': return link_list_ports(stdout) < 0 ? 2 : 0;
         case 'q': quiet = 1; break;
+        case 'F': fault_rate = atof(optarg); break;
+        case 'S': seed = strtoul(optarg, NULL, 10); break;
         case 'h': fputs(usage, stdout); return 0;
         case 'V': puts(VERSION); return 0;
         default: fputs(usage, stderr); return 2;
@@ -213,6 +243,19 @@ int main(int argc, char **argv)
     d->rx.reliable = (uint8_t)reliable;
     d->rx.reply = reliable ? link_wire_write : NULL;
     d->rx.reply_user = link;
+    faulty fy;
+    memset(&fy, 0, sizeof fy);
+    if (fault_rate > 0) {
+        const double packet_rate = fault_rate * 50 > 0.3 ? 0.3 : fault_rate * 50;
+        faults_init(&fy.down, fault_rate, packet_rate, seed);
+        faults_init(&fy.up, fault_rate, packet_rate, seed * 7919u + 1u);
+        fy.link = link;
+        fy.rx = &d->rx;
+        if (reliable) {
+            d->rx.reply = faulty_reply;
+            d->rx.reply_user = &fy;
+        }
+    }
     clock_gettime(CLOCK_MONOTONIC, &d->start);
     d->last_progress = d->start;
     struct timespec last_data = d->start;
@@ -239,7 +282,10 @@ int main(int argc, char **argv)
         }
         clock_gettime(CLOCK_MONOTONIC, &last_data);
         d->bytes += (uint64_t)n;
-        shade_wire_rx_feed(&d->rx, buf, (size_t)n);
+        if (fault_rate > 0)
+            faults_pass(&fy.down, buf, (size_t)n, to_receiver, &fy);
+        else
+            shade_wire_rx_feed(&d->rx, buf, (size_t)n);
     }
     if (reliable && status == 0) {
         /* Linger a moment: if our last ACK was lost the sender resends, and we answer again.
@@ -250,7 +296,9 @@ int main(int argc, char **argv)
             const long n = link_read(link, buf, sizeof buf, 50);
             if (n < 0)
                 break;
-            if (n > 0)
+            if (n > 0 && fault_rate > 0)
+                faults_pass(&fy.down, buf, (size_t)n, to_receiver, &fy);
+            else if (n > 0)
                 shade_wire_rx_feed(&d->rx, buf, (size_t)n);
         }
     }
@@ -262,7 +310,14 @@ int main(int argc, char **argv)
     for (int e = 0; e < SHADE_WIRE_E_COUNT; e++)
         if (d->rx.errors[e])
             fprintf(stderr, "; %u %s", d->rx.errors[e], shade_wire_error_name((shade_wire_error)e));
+    if (fault_rate > 0)
+        fprintf(stderr, "; faults injected: %llu flips, %llu drops, %llu inserts, %llu duplicated, %llu truncated, %llu garbage",
+                (unsigned long long)(fy.down.flips + fy.up.flips), (unsigned long long)(fy.down.drops + fy.up.drops),
+                (unsigned long long)(fy.down.inserts + fy.up.inserts), (unsigned long long)(fy.down.duplicated + fy.up.duplicated),
+                (unsigned long long)(fy.down.truncated + fy.up.truncated), (unsigned long long)(fy.down.garbage + fy.up.garbage));
     fprintf(stderr, "\n");
+    faults_free(&fy.down);
+    faults_free(&fy.up);
     if (!status && (d->frames_incomplete || d->frames_lost || d->failed_write))
         status = 1;
     if (!status && frames > 0 && d->frames_seen < (uint32_t)frames)

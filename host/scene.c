@@ -85,6 +85,26 @@ int scene_demo(host_scene *hs, shade_shading mode, uint16_t width, uint16_t heig
     return 1;
 }
 
+int scene_small(host_scene *hs, shade_shading mode, uint16_t width, uint16_t height)
+{
+    if (!scene_demo(hs, mode, width, height))
+        return 0;
+    /* keep the demo's lights, camera and cube; a coarser sphere; no torus */
+    shapes_free(&hs->meshes[0]);
+    if (!shapes_sphere(&hs->meshes[0], 8, 16)) {
+        scene_free(hs);
+        return 0;
+    }
+    hs->objects[0].mesh = &hs->meshes[0].mesh;
+    hs->objects[0].model.move.x = shapes_q16(-1.2);
+    hs->objects[0].model.scale = shapes_q16(1.2);
+    hs->objects[1] = hs->objects[2];
+    hs->objects[1].model.move.x = shapes_q16(1.3);
+    hs->objects[1].model.scale = shapes_q16(0.8);
+    hs->scene.object_count = 2;
+    return 1;
+}
+
 int scene_reference(host_scene *hs, shade_shading mode)
 {
     memset(hs, 0, sizeof *hs);

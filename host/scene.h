@@ -16,6 +16,8 @@ typedef struct host_scene {
 
 /* Sphere, torus and cube in front of a look-at camera; aspect taken from width / height. */
 int scene_demo(host_scene *hs, shade_shading mode, uint16_t width, uint16_t height);
+/* A lighter scene for boards with little RAM: a 8 x 16 sphere and a cube, two lights. */
+int scene_small(host_scene *hs, shade_shading mode, uint16_t width, uint16_t height);
 /* The reference scene of the benchmark (see README): 16 x 32 UV sphere at (0, 0, -3). */
 int scene_reference(host_scene *hs, shade_shading mode);
 void scene_free(host_scene *hs);

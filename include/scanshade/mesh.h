@@ -10,7 +10,11 @@
 #include <stddef.h>
 #include "scanshade/fixed.h"
 
+/* The most vertices a polygon may have. The clipper keeps a few polygons of this size on the
+ * stack, so a build for a very small MCU may lower it (-DSHADE_MAX_POLY_VERTS=8). */
+#ifndef SHADE_MAX_POLY_VERTS
 #define SHADE_MAX_POLY_VERTS 32
+#endif
 #define SHADE_MAX_VERTICES 65535u
 
 typedef struct shade_mesh {

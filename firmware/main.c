@@ -1,0 +1,105 @@
+/* main.c - the firmware: render the scene in flat, Gouraud and Phong, one row at a time,
+ * straight into the wire encoder and out of the UART; after each frame a LOG packet with its
+ * figures; then exit (under QEMU, through semihosting). The scene and a work area sized for it
+ * come from `scanshade scene2c` (build/<board>/scene.c). */
+#include <string.h>
+
+#include "board.h"
+#include "scanshade/render.h"
+#include "scanshade/wire.h"
+
+extern const shade_scene fw_scene;
+extern uint8_t fw_scene_work[];
+extern const uint32_t fw_scene_work_size;
+uint32_t stack_high_water(void);
+
+#ifndef FW_WIDTH
+#error "FW_WIDTH and FW_HEIGHT come from the firmware build"
+#endif
+#ifndef FW_RELIABLE
+#define FW_RELIABLE 0
+#endif
+#define MAX_PACKET (FW_WIDTH * 2 + 16)
+#define WINDOW (FW_RELIABLE ? 2 : 0)
+
+static uint8_t tx_mem[MAX_PACKET + WINDOW * (2 + MAX_PACKET)] __attribute__((aligned(4)));
+
+static int wire_write(void *user, const uint8_t *p, size_t n)
+{
+    (void)user;
+    board.uart_write(p, n);
+    return 0;
+}
+
+static long wire_read(void *user, uint8_t *p, size_t cap, uint32_t timeout_ms)
+{
+    (void)user;
+    return board.uart_read(p, cap, timeout_ms);
+}
+
+/* A tiny formatter: appends s, or the decimal of v. */
+static char *put_s(char *o, const char *s)
+{
+    while (*s)
+        *o++ = *s++;
+    return o;
+}
+
+static char *put_u(char *o, uint32_t v)
+{
+    char d[10];
+    int n = 0;
+    do {
+        d[n++] = (char)('0' + v % 10);
+        v /= 10;
+    } while (v);
+    while (n)
+        *o++ = d[--n];
+    return o;
+}
+
+int main(void)
+{
+    static const char *const names[3] = {"flat", "gouraud", "phong"};
+    shade_wire_tx tx;
+    if (shade_wire_tx_init(&tx, tx_mem, MAX_PACKET, WINDOW, FW_RELIABLE ? SHADE_WIRE_RELIABLE : SHADE_WIRE_ONE_WAY,
+                           SHADE_WIRE_DELTA, wire_write, FW_RELIABLE ? wire_read : 0, 0) != SHADE_WIRE_OK)
+        return 4;
+    if (shade_wire_tx_hello(&tx, FW_WIDTH, FW_HEIGHT, SHADE_RGB565) != SHADE_WIRE_OK)
+        return 5; /* reliable: nobody answered */
+    const shade_sink sink = shade_wire_sink(&tx);
+    const shade_target target = {FW_WIDTH, FW_HEIGHT, SHADE_RGB565, &sink};
+    int status = 0;
+    for (int m = 0; m < 3; m++) {
+        shade_scene s = fw_scene;
+        s.shading = (shade_shading)m;
+        const uint32_t bytes0 = tx.stats.bytes, resent0 = tx.stats.resent_packets;
+        shade_stats st;
+        const uint32_t t0 = board.ticks();
+        const shade_status r = shade_render(&s, &target, fw_scene_work, fw_scene_work_size, &st);
+        const uint32_t ticks = board.ticks() - t0;
+        char msg[200], *o = msg;
+        o = put_s(o, board.name);
+        o = put_s(o, " frame ");
+        o = put_u(o, tx.frame);
+        o = put_s(o, " ");
+        o = put_s(o, names[m]);
+        o = put_s(o, r == SHADE_OK ? ": ticks " : ": FAILED, ticks ");
+        o = put_u(o, ticks);
+        o = put_s(o, " covered ");
+        o = put_u(o, st.pixels_covered);
+        o = put_s(o, " bytes ");
+        o = put_u(o, tx.stats.bytes - bytes0);
+        o = put_s(o, " resent ");
+        o = put_u(o, tx.stats.resent_packets - resent0);
+        o = put_s(o, " work ");
+        o = put_u(o, fw_scene_work_size);
+        o = put_s(o, " stack ");
+        o = put_u(o, stack_high_water());
+        *o = 0;
+        shade_wire_tx_log(&tx, msg);
+        if (r != SHADE_OK)
+            status = 6;
+    }
+    return status;
+}

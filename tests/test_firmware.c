@@ -1,0 +1,159 @@
+/* test_firmware.c - the firmware end to end in QEMU: each board's image runs with its UART on a
+ * Unix socket, the display simulator receives the frames, and every frame must be bit-identical
+ * (CRC-32 and pixels) to the same scene rendered by the host build of src/. Then the reliable
+ * images with faults injected on the host side of the link. Runs when qemu-system-arm and the
+ * firmware images are there (make test builds them whenever arm-none-eabi-gcc is installed);
+ * otherwise it says so and fails, since CI installs both. */
+#define _GNU_SOURCE
+#include <libgen.h>
+#include <setjmp.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <cmocka.h>
+
+#include "frame_util.h"
+#include "scene.h"
+
+static char bin_dir[4096];
+
+static pid_t spawn(char *const argv[], const char *log)
+{
+    const pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        if (log) {
+            FILE *f = freopen(log, "w", stderr);
+            (void)f;
+            dup2(STDERR_FILENO, STDOUT_FILENO);
+        }
+        execvp(argv[0], argv);
+        _exit(127);
+    }
+    return pid;
+}
+
+static int wait_status(pid_t pid, int seconds)
+{
+    for (int i = 0; i < seconds * 100; i++) {
+        int st;
+        if (waitpid(pid, &st, WNOHANG) == pid)
+            return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        usleep(10000);
+    }
+    kill(pid, SIGKILL);
+    waitpid(pid, NULL, 0);
+    return -1;
+}
+
+typedef struct board_case { const char *machine, *dir; uint16_t w, h; int small; } board_case;
+
+static const board_case boards[] = {
+    {"mps2-an385", "mps2-an385", 320, 240, 0},
+    {"mps2-an386", "mps2-an386", 320, 240, 0},
+    {"microbit", "microbit", 160, 128, 1},
+};
+
+static void run_board(const board_case *b, int reliable, const char *faults)
+{
+    char elf[512];
+    snprintf(elf, sizeof elf, "firmware/build/%s/%s", b->dir, reliable ? "scanshade-reliable.elf" : "scanshade.elf");
+    struct stat sb;
+    if (stat(elf, &sb) != 0)
+        fail_msg("%s is missing: make firmware builds it (needs gcc-arm-none-eabi)", elf);
+    char dir[] = "/tmp/scanshade-fw-XXXXXX";
+    assert_non_null(mkdtemp(dir));
+    char sock[600], serial[700], qlog[600], dlog[600], disp[4200];
+    snprintf(sock, sizeof sock, "%s/uart.sock", dir);
+    snprintf(serial, sizeof serial, "unix:%s,server=on,wait=on", sock);
+    snprintf(qlog, sizeof qlog, "%s/qemu.log", dir);
+    snprintf(dlog, sizeof dlog, "%s/display.log", dir);
+    snprintf(disp, sizeof disp, "%s/scanshade-display", bin_dir);
+    /* one-way runs under -icount shift=0, so they are deterministic; the reliable ones talk to
+     * the host in real time, which icount would slow to a crawl */
+    char *qargv[] = {"qemu-system-arm", "-M", (char *)b->machine, "-nographic", "-monitor", "none", "-semihosting",
+                     "-kernel", elf, "-serial", serial, reliable ? NULL : "-icount", "shift=0", NULL};
+    const pid_t qp = spawn(qargv, qlog);
+    for (int i = 0; i < 500 && access(sock, F_OK) != 0; i++)
+        usleep(10000);
+    char *dargv[] = {disp, "--connect", sock, "--raw", "--quiet", "--timeout", "30", "--out", dir,
+                     reliable ? "--reliable" : NULL, "--faults", (char *)faults, NULL};
+    if (!faults)
+        dargv[10] = NULL;
+    const pid_t dp = spawn(dargv, dlog);
+    const int ds = wait_status(dp, 120), qs = wait_status(qp, 30);
+    char line[600];
+    FILE *f = fopen(dlog, "r");
+    while (f && fgets(line, sizeof line, f))
+        if (strstr(line, "log:") || strstr(line, "summary:"))
+            print_message("  %s", line);
+    if (f)
+        fclose(f);
+    print_message("%s %s%s%s: display exit %d, qemu exit %d\n", b->machine, reliable ? "reliable" : "one-way",
+                  faults ? ", faults " : "", faults ? faults : "", ds, qs);
+    assert_int_equal(ds, 0);
+    assert_int_equal(qs, 0); /* the image ended the run through semihosting with status 0 */
+    for (int m = 0; m < 3; m++) {
+        host_scene hs;
+        assert_true(b->small ? scene_small(&hs, (shade_shading)m, b->w, b->h) : scene_demo(&hs, (shade_shading)m, b->w, b->h));
+        host_image img = {0};
+        assert_int_equal(fu_render(&hs.scene, b->w, b->h, SHADE_RGB565, &img, NULL), SHADE_OK);
+        char path[700];
+        snprintf(path, sizeof path, "%s/frame-%04d.raw", dir, m + 1);
+        FILE *rf = fopen(path, "rb");
+        assert_non_null(rf);
+        const size_t n = (size_t)b->w * b->h * 2;
+        uint8_t *got = malloc(n);
+        assert_int_equal(fread(got, 1, n, rf), n);
+        fclose(rf);
+        assert_memory_equal(got, img.pixels, n); /* bit-identical to the host build */
+        free(got);
+        image_free(&img);
+        scene_free(&hs);
+    }
+}
+
+static int have_qemu(void)
+{
+    return system("qemu-system-arm --version >/dev/null 2>&1") == 0;
+}
+
+static void test_one_way(void **state)
+{
+    (void)state;
+    if (!have_qemu())
+        fail_msg("qemu-system-arm is not installed (Debian: qemu-system-arm; make deps installs it)");
+    for (size_t i = 0; i < sizeof boards / sizeof boards[0]; i++)
+        run_board(&boards[i], 0, NULL);
+}
+
+static void test_reliable_with_faults(void **state)
+{
+    (void)state;
+    if (!have_qemu())
+        fail_msg("qemu-system-arm is not installed (Debian: qemu-system-arm; make deps installs it)");
+    run_board(&boards[0], 1, NULL);
+    run_board(&boards[0], 1, "1e-3");
+    run_board(&boards[2], 1, "1e-3");
+}
+
+int main(int argc, char **argv)
+{
+    (void)argc;
+    char tmp[4096];
+    snprintf(tmp, sizeof tmp, "%s", argv[0]);
+    snprintf(bin_dir, sizeof bin_dir, "%s/..", dirname(tmp));
+    signal(SIGPIPE, SIG_IGN);
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_one_way),
+        cmocka_unit_test(test_reliable_with_faults),
+    };
+    return cmocka_run_group_tests_name("firmware", tests, NULL, NULL);
+}
