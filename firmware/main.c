@@ -1,6 +1,7 @@
 /* main.c - the firmware: render the scene in flat, Gouraud and Phong, one row at a time,
  * straight into the wire encoder and out of the UART; after each frame a LOG packet with its
- * figures; then exit (under QEMU, through semihosting). The scene and a work area sized for it
+ * figures (ticks to render, ticks to render and send, pixels, bytes, packets resent, memory);
+ * then exit (under QEMU, through semihosting). The scene and a work area sized for it
  * come from `scanshade scene2c` (build/<board>/scene.c). */
 #include <string.h>
 
@@ -28,6 +29,12 @@ static int wire_write(void *user, const uint8_t *p, size_t n)
 {
     (void)user;
     board.uart_write(p, n);
+    return 0;
+}
+
+static int discard_row(void *user, uint16_t y, const uint8_t *px, uint16_t w)
+{
+    (void)user, (void)y, (void)px, (void)w;
     return 0;
 }
 
@@ -69,6 +76,10 @@ int main(void)
         return 5; /* reliable: nobody answered */
     const shade_sink sink = shade_wire_sink(&tx);
     const shade_target target = {FW_WIDTH, FW_HEIGHT, SHADE_RGB565, &sink};
+    /* Rendering alone, into a sink that drops the rows: the time the UART takes depends on
+     * whoever is at the other end, this does not (under -icount it is exact). */
+    const shade_sink nothing = {0, 0, discard_row, 0};
+    const shade_target quiet = {FW_WIDTH, FW_HEIGHT, SHADE_RGB565, &nothing};
     int status = 0;
     for (int m = 0; m < 3; m++) {
         shade_scene s = fw_scene;
@@ -76,8 +87,10 @@ int main(void)
         const uint32_t bytes0 = tx.stats.bytes, resent0 = tx.stats.resent_packets;
         shade_stats st;
         const uint32_t t0 = board.ticks();
+        shade_render(&s, &quiet, fw_scene_work, fw_scene_work_size, &st);
+        const uint32_t t1 = board.ticks();
         const shade_status r = shade_render(&s, &target, fw_scene_work, fw_scene_work_size, &st);
-        const uint32_t ticks = board.ticks() - t0;
+        const uint32_t ticks = t1 - t0, sent = board.ticks() - t1;
         char msg[200], *o = msg;
         o = put_s(o, board.name);
         o = put_s(o, " frame ");
@@ -86,6 +99,8 @@ int main(void)
         o = put_s(o, names[m]);
         o = put_s(o, r == SHADE_OK ? ": ticks " : ": FAILED, ticks ");
         o = put_u(o, ticks);
+        o = put_s(o, " sent in ");
+        o = put_u(o, sent);
         o = put_s(o, " covered ");
         o = put_u(o, st.pixels_covered);
         o = put_s(o, " bytes ");

@@ -282,15 +282,16 @@ static void firmware_figures(const char *self)
         char line[512];
         while (p && fgets(line, sizeof line, p)) {
             char board[64], mode[16];
-            unsigned frame, ticks, covered, bytes, resent, work, stack;
-            if (sscanf(line, "log: %63s frame %u %15[a-z]: ticks %u covered %u bytes %u resent %u work %u stack %u",
-                       board, &frame, mode, &ticks, &covered, &bytes, &resent, &work, &stack) != 9)
+            unsigned frame, ticks, sent, covered, bytes, resent, work, stack;
+            if (sscanf(line, "log: %63s frame %u %15[a-z]: ticks %u sent in %u covered %u bytes %u resent %u work %u stack %u",
+                       board, &frame, mode, &ticks, &sent, &covered, &bytes, &resent, &work, &stack) != 10)
                 continue;
             printf("bench: fw_%s_%s_ticks_per_frame %u ticks (%.0f guest instructions)\n", board, mode, ticks,
                    ticks * boards[b].instr_per_tick);
             printf("bench: fw_%s_%s_ticks_per_covered_pixel %.2f ticks (%.1f instructions)\n", board, mode,
                    (double)ticks / covered, ticks * boards[b].instr_per_tick / covered);
-            printf("bench: fw_%s_%s_bytes_per_frame %u bytes\n", board, mode, bytes);
+            printf("bench: fw_%s_%s_bytes_per_frame %u bytes (render and send: %u ticks, the link's speed under QEMU)\n",
+                   board, mode, bytes, sent);
             if (frame == 3)
                 printf("bench: fw_%s_work_area %u bytes, stack high-water %u bytes\n", board, work, stack);
         }
