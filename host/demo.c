@@ -6,6 +6,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "font.h"
 #include "image.h"
 #include "scene.h"
 
@@ -60,16 +61,21 @@ int main(int argc, char **argv)
         }
         printf("demo: wrote %s (%ux%u)\n", path, W, H);
     }
-    const uint32_t gap = 4, cw = 3 * W + 2 * gap;
-    uint8_t *sheet = calloc((size_t)cw * H, 3);
+    /* the three side by side, each labelled */
+    const uint32_t gap = 4, label = 20, cw = 3 * W + 2 * gap, ch = H + label;
+    uint8_t *sheet = calloc((size_t)cw * ch, 3);
     if (!sheet)
         return 1;
-    for (int m = 0; m < 3; m++)
+    static const char *const title[3] = {"FLAT", "GOURAUD", "PHONG"};
+    static const uint8_t white[3] = {235, 235, 235};
+    for (int m = 0; m < 3; m++) {
         for (uint32_t y = 0; y < H; y++)
             for (uint32_t x = 0; x < W; x++)
-                image_rgb(&img[m], x, y, sheet + 3 * ((size_t)y * cw + (uint32_t)m * (W + gap) + x));
+                image_rgb(&img[m], x, y, sheet + 3 * ((size_t)(y + label) * cw + (uint32_t)m * (W + gap) + x));
+        font_text(sheet, (int)cw, (int)ch, m * (int)(W + gap) + 4, 3, 2, title[m], white);
+    }
     snprintf(path, sizeof path, "%s/compare.png", dir);
-    if (image_write_rgb_png(path, cw, H, sheet) != 0) {
+    if (image_write_rgb_png(path, cw, ch, sheet) != 0) {
         fprintf(stderr, "demo: cannot write %s\n", path);
         return 1;
     }

@@ -105,21 +105,11 @@ static int tx_write(void *u, const uint8_t *p, size_t n)
     return 0;
 }
 
-static int rx_reply(void *u, const uint8_t *p, size_t n)
-{
-    link *l = ((display *)u)->rx.user == u ? *(link **)((uint8_t *)u + sizeof(display)) : NULL;
-    (void)l;
-    (void)p;
-    (void)n;
-    return 0;
-}
-
 /* The back channel: the receiver's replies go through the upward fault injector. */
-static link *reply_link;
 static int reply_write(void *u, const uint8_t *p, size_t n)
 {
-    (void)u;
-    faults_pass(&reply_link->up, p, n, deliver_up, reply_link);
+    link *l = u;
+    faults_pass(&l->up, p, n, deliver_up, l);
     return 0;
 }
 
@@ -142,7 +132,6 @@ static void run(double rate, int reliable, int frames_to_send)
     link l;
     memset(&l, 0, sizeof l);
     l.d = d;
-    reply_link = &l;
     faults_init(&l.down, rate, rate * 50 > 0.3 ? 0.3 : rate * 50, 12345 + (uint64_t)(rate * 1e7));
     faults_init(&l.up, rate, rate * 50 > 0.3 ? 0.3 : rate * 50, 777 + (uint64_t)(rate * 1e7));
     shade_wire_rx_init(&d->rx, rxmem, 1024, W, H, on_event, d);
@@ -156,10 +145,7 @@ static void run(double rate, int reliable, int frames_to_send)
                                         reliable ? SHADE_WIRE_RELIABLE : SHADE_WIRE_ONE_WAY, SHADE_WIRE_DELTA,
                                         tx_write, reliable ? tx_read : NULL, &l), SHADE_WIRE_OK);
     tx.max_timeouts = 200;
-    if (reliable)
-        assert_int_equal(shade_wire_tx_hello(&tx, W, H, SHADE_RGB565), SHADE_WIRE_OK);
-    else
-        assert_int_equal(shade_wire_tx_hello(&tx, W, H, SHADE_RGB565), SHADE_WIRE_OK);
+    assert_int_equal(shade_wire_tx_hello(&tx, W, H, SHADE_RGB565), SHADE_WIRE_OK);
     const shade_sink s = shade_wire_sink(&tx);
     uint32_t exact = 0;
     for (int i = 0; i < frames_to_send; i++) {
@@ -242,7 +228,6 @@ static int setup(void **state)
 
 int main(void)
 {
-    (void)rx_reply;
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_one_way),
         cmocka_unit_test(test_reliable),
