@@ -16,16 +16,17 @@ void Default_Handler(void);
 
 void Reset_Handler(void)
 {
-    uint32_t *src = &_sidata, *dst = &_sdata;
-    while (dst < &_edata)
-        *dst++ = *src++;
-    for (dst = &_sbss; dst < &_ebss; dst++)
-        *dst = 0;
+    /* the linker's symbols bound different objects as far as C knows: compare addresses */
+    const uint32_t *src = &_sidata;
+    for (uintptr_t a = (uintptr_t)&_sdata; a < (uintptr_t)&_edata; a += 4)
+        *(uint32_t *)a = *src++;
+    for (uintptr_t a = (uintptr_t)&_sbss; a < (uintptr_t)&_ebss; a += 4)
+        *(uint32_t *)a = 0;
     /* paint the stack below this frame (less a margin), to measure its high-water mark later */
     uintptr_t sp;
     __asm__ volatile("mov %0, sp" : "=r"(sp));
-    for (volatile uint32_t *p = &_sstack; (uintptr_t)p < sp - 64u; p++)
-        *p = STACK_PAINT;
+    for (uintptr_t a = (uintptr_t)&_sstack; a < sp - 64u; a += 4)
+        *(volatile uint32_t *)a = STACK_PAINT;
     board.init();
     board_exit(main());
 }
@@ -34,10 +35,10 @@ void Reset_Handler(void)
 uint32_t stack_high_water(void);
 uint32_t stack_high_water(void)
 {
-    const uint32_t *p = &_sstack;
-    while (p < &_estack && *p == STACK_PAINT)
-        p++;
-    return (uint32_t)((const uint8_t *)&_estack - (const uint8_t *)p);
+    uintptr_t a = (uintptr_t)&_sstack;
+    while (a < (uintptr_t)&_estack && *(const uint32_t *)a == STACK_PAINT)
+        a += 4;
+    return (uint32_t)((uintptr_t)&_estack - a);
 }
 
 void Default_Handler(void)

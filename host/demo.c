@@ -59,7 +59,7 @@ int main(int argc, char **argv)
             fprintf(stderr, "demo: cannot write %s\n", path);
             return 1;
         }
-        printf("demo: wrote %s (%ux%u)\n", path, W, H);
+        printf("demo: wrote %s (%dx%d)\n", path, W, H);
     }
     /* the three side by side, each labelled */
     const uint32_t gap = 4, label = 20, cw = 3 * W + 2 * gap, ch = H + label;

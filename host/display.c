@@ -108,7 +108,7 @@ static void on_event(void *user, const shade_wire_event *ev)
     display *d = user;
     if (ev->type == SHADE_WIRE_HELLO) {
         if (ev->version != SHADE_WIRE_VERSION)
-            fprintf(stderr, "display: the sender speaks protocol version %u, this display %u\n",
+            fprintf(stderr, "display: the sender speaks protocol version %u, this display %d\n",
                     ev->version, SHADE_WIRE_VERSION);
     } else if (ev->type == SHADE_WIRE_FRAME_BEGIN) {
         const shade_sink s = image_sink(&d->img);

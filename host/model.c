@@ -240,7 +240,7 @@ static int ps_row(void *u, uint16_t y, const uint8_t *px, uint16_t w)
 {
     progress_sink *p = u;
     if (p->tty && (y % 16 == 0 || y + 1 == p->h))
-        fprintf(stderr, "\rrendering: row %u of %u (%u%%)", y + 1, p->h, (unsigned)(100u * (y + 1u) / p->h));
+        fprintf(stderr, "\rrendering: row %d of %u (%u%%)", y + 1, p->h, (unsigned)(100u * (y + 1u) / p->h));
     return p->inner->write_row(p->inner->user, y, px, w);
 }
 

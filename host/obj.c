@@ -339,10 +339,9 @@ int obj_read(FILE *f, const char *name, const obj_options *opt, host_mesh *out, 
     if (rc == 0 && hmap_init(&h, p.pos.n))
         rc = fail(&p, p.line, "out of memory");
     for (size_t i = 0; rc == 0 && i < p.pos.n; i++) {
-        for (int a = 0; a < 3; a++) {
-            const double v = (pos[i][a] - centre[a]) * scale;
-            (&fixed[i].x)[a] = shapes_q16(v);
-        }
+        fixed[i].x = shapes_q16((pos[i][0] - centre[0]) * scale);
+        fixed[i].y = shapes_q16((pos[i][1] - centre[1]) * scale);
+        fixed[i].z = shapes_q16((pos[i][2] - centre[2]) * scale);
         /* weld: the first vertex at the same position stands for all (exact q16_16 match) */
         weld[i] = opt->weld ? hmap_get(&h, pos_key(fixed[i]), (uint32_t)i) : (uint32_t)i;
         if (opt->weld && memcmp(&fixed[weld[i]], &fixed[i], sizeof fixed[i]) != 0)

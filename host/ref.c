@@ -190,7 +190,8 @@ static void draw_polygon(const shade_scene *s, int obj, const rvert *v, int n, c
         ymin = fmin(ymin, v[k].sy);
         ymax = fmax(ymax, v[k].sy);
     }
-    int y0 = (int)fmax(0, ceil(ymin - 0.5)), y1 = (int)fmin(img->h - 1, ceil(ymax - 0.5));
+    /* clamped in doubles first, so that no conversion to int can overflow */
+    const int y0 = (int)fmin(img->h, fmax(0, ceil(ymin - 0.5))), y1 = (int)fmax(-1, fmin(img->h - 1, ceil(ymax - 0.5)));
     for (int y = y0; y <= y1; y++) {
         const double yc = y + 0.5;
         crossing cr[MAXV];
@@ -213,7 +214,7 @@ static void draw_polygon(const shade_scene *s, int obj, const rvert *v, int n, c
         qsort(cr, (size_t)nc, sizeof cr[0], cmp_crossing);
         for (int k = 0; k + 1 < nc; k += 2) {
             const crossing *l = &cr[k], *r = &cr[k + 1];
-            for (int x = (int)fmax(0, ceil(l->x - 0.5)); x < img->w && x + 0.5 < r->x; x++) {
+            for (int x = (int)fmin(img->w, fmax(0, ceil(l->x - 0.5))); x < img->w && x + 0.5 < r->x; x++) {
                 if (x + 0.5 < l->x)
                     continue;
                 /* equation (2): the ratio of x along the span */

@@ -7,7 +7,9 @@
 
 shade_q16 shapes_q16(double v)
 {
-    return (shade_q16)lround(v * 65536.0);
+    /* saturate at the ends of the q16_16 range (and take NaN as 0) rather than overflow */
+    const double s = v * 65536.0;
+    return s != s ? 0 : s >= 2147483647.0 ? INT32_MAX : s <= -2147483648.0 ? INT32_MIN : (shade_q16)lround(s);
 }
 
 static int alloc_mesh(host_mesh *o, uint32_t nv, uint32_t np, uint32_t nidx, int ngons)

@@ -27,6 +27,7 @@ int shapes_cube(host_mesh *out);
 int shapes_compute_normals(host_mesh *out);
 void shapes_free(host_mesh *m);
 
+/* A double in q16_16, rounded to nearest, saturated to the range. */
 shade_q16 shapes_q16(double v);
 
 #endif

@@ -68,7 +68,7 @@ shade_transform shade_transform_compose(const shade_transform *a, const shade_tr
 shade_vec3 shade_transform_point(const shade_transform *t, shade_vec3 p)
 {
     const shade_mat3 *m = &t->rot;
-    shade_vec3 r;
+    shade_vec3 r = {0, 0, 0};
     /* Rotation in q32_32, then the scale with one rounding: 64-bit intermediates throughout,
      * saturating only where the result leaves the q16_16 range. Elements are clamped so that
      * no product can overflow whatever the caller passes (a rotation has them in [-1, 1]). */
