@@ -233,7 +233,13 @@ static int hmap_init(hmap *h, size_t n)
 /* The value for key, inserting `val` if absent. Keys must not be UINT64_MAX. */
 static uint32_t hmap_get(hmap *h, uint64_t key, uint32_t val)
 {
-    size_t i = (size_t)((key * 0x9E3779B97F4A7C15u) >> 20) & (h->cap - 1);
+    uint64_t x = key; /* splitmix64's finaliser: every key bit reaches the low bits */
+    x ^= x >> 30;
+    x *= 0xBF58476D1CE4E5B9u;
+    x ^= x >> 27;
+    x *= 0x94D049BB133111EBu;
+    x ^= x >> 31;
+    size_t i = (size_t)x & (h->cap - 1);
     while (h->keys[i] != UINT64_MAX) {
         if (h->keys[i] == key)
             return h->vals[i];

@@ -43,6 +43,7 @@ typedef struct vcache {
 /* Per object, once a frame. */
 typedef struct objstate {
     shade_transform to_eye;  /* view after model */
+    int64_t to_eye_q16[3][4];/* the same as one matrix, scale folded in, and the translation */
     shade_mat3 normal_rot;   /* rotation part of to_eye, for normals */
     shade_lighting light;
     uint32_t first_vertex;   /* into the vertex cache */
@@ -191,12 +192,28 @@ static void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *
     *depth_q30 = d < DEPTH_MIN ? DEPTH_MIN : d > DEPTH_MAX ? DEPTH_MAX : (int32_t)d;
 }
 
+/* Model point to eye space: e = (scale R) p + t with the scale folded into one q16_16 matrix
+ * per frame. fold_transform() keeps its elements within +-256 (a rotation times the largest
+ * scale), so each sum of products stays under 2^58. */
 static void eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
 {
-    const shade_vec3 v = shade_transform_point(&o->to_eye, p);
-    e[0] = v.x;
-    e[1] = v.y;
-    e[2] = v.z;
+    for (int i = 0; i < 3; i++) {
+        const int64_t *m = o->to_eye_q16[i];
+        const int64_t v = shade_round_shift(m[0] * p.x + m[1] * p.y + m[2] * p.z, 16) + m[3];
+        e[i] = shade_sat32(v);
+    }
+}
+
+static void fold_transform(objstate *o)
+{
+    for (int i = 0; i < 3; i++) {
+        for (int j = 0; j < 3; j++) {
+            const int64_t v = shade_round_shift((int64_t)o->to_eye.rot.m[i][j] * o->to_eye.scale, 16);
+            const int64_t lim = INT64_C(256) * SHADE_ONE_Q16;
+            o->to_eye_q16[i][j] = v > lim ? lim : v < -lim ? -lim : v;
+        }
+        o->to_eye_q16[i][3] = i == 0 ? o->to_eye.move.x : i == 1 ? o->to_eye.move.y : o->to_eye.move.z;
+    }
 }
 
 /* Rotates a unit normal into eye space and renormalises it with the fast reciprocal root. */
@@ -878,6 +895,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
         objstate *o = &f.obj[i];
         const shade_object *ob = &s->objects[i];
         o->to_eye = shade_transform_compose(&s->camera.view, &ob->model);
+        fold_transform(o);
         o->normal_rot = shade_mat3_mul(&s->camera.view.rot, &ob->model.rot);
         shade_lighting_setup(&o->light, &ob->material, s->ambient, s->lights, s->light_count,
                              &s->camera.view, (s->flags & SHADE_LOCAL_VIEWER) != 0);
