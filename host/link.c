@@ -260,12 +260,20 @@ void link_loopback_pair(host_link **a, host_link **b)
 long link_read(host_link *l, uint8_t *buf, size_t cap, uint32_t timeout_ms)
 {
     if (l->kind == LINK_SERIAL) {
-        const int r = sp_blocking_read_next(l->port, buf, cap, timeout_ms);
+        /* wait (with the timeout) for one byte, then take whatever else is already there */
+        const int r = cap ? sp_blocking_read(l->port, buf, 1, timeout_ms) : 0;
         if (r < 0) {
             sp_error_text("read from", l->name, l->error, sizeof l->error);
             return -1;
         }
-        return r;
+        if (r == 0)
+            return 0;
+        const int more = cap > 1 ? sp_nonblocking_read(l->port, buf + 1, cap - 1) : 0;
+        if (more < 0) {
+            sp_error_text("read from", l->name, l->error, sizeof l->error);
+            return -1;
+        }
+        return 1 + more;
     }
     if (l->kind == LINK_LOOP) {
         loop_queue *q = l->in;

@@ -271,7 +271,8 @@ static shade_status render_to(const shade_scene *s, uint16_t w, uint16_t h, shad
     work = aligned_alloc(8, (bytes + 7) & ~(size_t)7);
     if (!work)
         return SHADE_ERR_WORK;
-    progress_sink ps = {sink, h, show_progress && isatty(STDERR_FILENO) && (uint32_t)w * h >= 500000u};
+    /* a progress line on a terminal for long work: a big frame, or any frame to a link */
+    progress_sink ps = {sink, h, show_progress > 0 && isatty(STDERR_FILENO) && (show_progress > 1 || (uint32_t)w * h >= 500000u)};
     const shade_sink wrapped = {&ps, ps_begin, ps_row, ps_end};
     const shade_target t = {w, h, f, &wrapped};
     r = shade_render(s, &t, work, bytes, st);
@@ -337,7 +338,7 @@ int cmd_render(int argc, char **argv)
             rc = 1;
         } else {
             const shade_sink ws = shade_wire_sink(&tx);
-            const shade_status r = render_to(&s, o.w, o.h, o.format, &ws, 1, &st);
+            const shade_status r = render_to(&s, o.w, o.h, o.format, &ws, 2, &st);
             if (r != SHADE_OK) {
                 fprintf(stderr, "scanshade render: %s%s%s\n", shade_status_text(r), r == SHADE_ERR_SINK ? ": " : "",
                         r == SHADE_ERR_SINK ? link_error(l) : "");

@@ -274,9 +274,47 @@ static void test_decoder_errors(void **state)
     free(c);
 }
 
+/* A reliable sender and a display that answers HELLO with another protocol version. */
+static uint8_t canned[64];
+static size_t canned_len;
+static long canned_read(void *u, uint8_t *p, size_t cap, uint32_t timeout_ms)
+{
+    (void)u, (void)timeout_ms;
+    const size_t n = canned_len < cap ? canned_len : cap;
+    memcpy(p, canned, n);
+    canned_len -= n;
+    return (long)n;
+}
+
+static int sink_write(void *u, const uint8_t *p, size_t n)
+{
+    (void)u, (void)p, (void)n;
+    return 0;
+}
+
+static void test_version_mismatch_and_silence(void **state)
+{
+    (void)state;
+    static uint8_t mem[8192];
+    const uint8_t hello[11] = {9 /* version */, 1, 1, 64, 0, 240, SHADE_WIRE_FMT_RGB565, 4, 0, 3, 4};
+    canned_len = hand_packet(canned, SHADE_WIRE_HELLO, 0, hello, sizeof hello, 0);
+    shade_wire_tx tx;
+    assert_int_equal(shade_wire_tx_init(&tx, mem, 1024, 4, SHADE_WIRE_RELIABLE, SHADE_WIRE_RAW, sink_write, canned_read, NULL), 0);
+    tx.timeout_ms = 1;
+    assert_int_equal(shade_wire_tx_hello(&tx, 320, 240, SHADE_RGB565), SHADE_WIRE_ERR_VERSION);
+    /* and nobody at all: a timeout, after a bounded number of tries */
+    canned_len = 0;
+    assert_int_equal(shade_wire_tx_init(&tx, mem, 1024, 4, SHADE_WIRE_RELIABLE, SHADE_WIRE_RAW, sink_write, canned_read, NULL), 0);
+    tx.timeout_ms = 1;
+    tx.max_timeouts = 5;
+    assert_int_equal(shade_wire_tx_hello(&tx, 320, 240, SHADE_RGB565), SHADE_WIRE_ERR_TIMEOUT);
+    assert_int_equal(tx.stats.timeouts, 6);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_version_mismatch_and_silence),
         cmocka_unit_test(test_crc_check_values), cmocka_unit_test(test_cobs),
         cmocka_unit_test(test_delta_round_trip), cmocka_unit_test(test_packets_round_trip),
         cmocka_unit_test(test_decoder_errors),
