@@ -30,26 +30,17 @@ TEST_OBJ = $(patsubst tests/%.c,$(OUT)/tests/%.o,$(TEST_SUPPORT))
 # keep the objects make would call intermediate
 .SECONDARY:
 
-.PHONY: all deps demo test test-plain test-san bench clean
-all: deps $(OUT)/libscanshade.a $(OUT)/scanshade-demo $(OUT)/scanshade-display $(OUT)/scanshade
+.PHONY: all deps deps-host demo test test-plain test-san bench clean
+all: deps-host $(OUT)/libscanshade.a $(OUT)/scanshade-demo $(OUT)/scanshade-display $(OUT)/scanshade
 
 # ---- dependencies: Debian packages, installed when missing --------------------------------
 DEB_FOR_cmocka := libcmocka-dev
 DEB_FOR_libserialport := libserialport-dev
 DEB_FOR_stb := libstb-dev
-deps:
-	@missing=""; \
-	command -v pkg-config >/dev/null 2>&1 || missing="pkg-config"; \
-	command -v arm-none-eabi-gcc >/dev/null 2>&1 || missing="$$missing gcc-arm-none-eabi"; \
-	[ -f /usr/lib/arm-none-eabi/newlib/libc_nano.a ] || [ -f "$$(arm-none-eabi-gcc -print-file-name=libc_nano.a 2>/dev/null)" ] \
-	  || missing="$$missing libnewlib-arm-none-eabi"; \
-	command -v qemu-system-arm >/dev/null 2>&1 || missing="$$missing qemu-system-arm"; \
-	for pc in cmocka libserialport stb; do \
-	  pkg-config --exists $$pc 2>/dev/null || case $$pc in \
-	    cmocka) missing="$$missing $(DEB_FOR_cmocka)";; \
-	    libserialport) missing="$$missing $(DEB_FOR_libserialport)";; \
-	    stb) missing="$$missing $(DEB_FOR_stb)";; esac; \
-	done; \
+# What is missing is installed with apt-get (through sudo when not root), after an update, since
+# a fresh machine's package lists may be empty; elsewhere the packages are named and make stops.
+# deps-host: the libraries the PC programs and tests link; deps: those and the firmware tools.
+define INSTALL_MISSING
 	if [ -n "$$missing" ]; then \
 	  if command -v apt-get >/dev/null 2>&1; then \
 	    if [ "$$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi; \
@@ -57,12 +48,32 @@ deps:
 	    $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing \
 	      || { echo "deps: apt-get failed; install these packages:$$missing" >&2; exit 1; }; \
 	  else \
-	    echo "deps: missing$$missing; this is not a Debian/Ubuntu system, please install the" >&2; \
-	    echo "deps: equivalents of: libcmocka-dev libserialport-dev libstb-dev pkg-config" >&2; \
-	    echo "deps: and for the firmware: gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm" >&2; \
+	    echo "deps: missing$$missing; this is not a Debian/Ubuntu system: install the equivalents of" >&2; \
+	    echo "deps: libcmocka-dev libserialport-dev libstb-dev pkg-config (and, for the firmware," >&2; \
+	    echo "deps: gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm)" >&2; \
 	    exit 1; \
 	  fi; \
 	fi
+endef
+
+deps-host:
+	@missing=""; \
+	command -v pkg-config >/dev/null 2>&1 || missing="pkg-config"; \
+	for pc in cmocka libserialport stb; do \
+	  pkg-config --exists $$pc 2>/dev/null || case $$pc in \
+	    cmocka) missing="$$missing $(DEB_FOR_cmocka)";; \
+	    libserialport) missing="$$missing $(DEB_FOR_libserialport)";; \
+	    stb) missing="$$missing $(DEB_FOR_stb)";; esac; \
+	done; \
+	$(INSTALL_MISSING)
+
+deps: deps-host
+	@missing=""; \
+	command -v arm-none-eabi-gcc >/dev/null 2>&1 || missing="$$missing gcc-arm-none-eabi"; \
+	[ -f /usr/lib/arm-none-eabi/newlib/libc_nano.a ] || [ -f "$$(arm-none-eabi-gcc -print-file-name=libc_nano.a 2>/dev/null)" ] \
+	  || missing="$$missing libnewlib-arm-none-eabi"; \
+	command -v qemu-system-arm >/dev/null 2>&1 || missing="$$missing qemu-system-arm"; \
+	$(INSTALL_MISSING)
 
 # ---- library ------------------------------------------------------------------------------
 $(OUT)/src/%.o: src/%.c $(wildcard include/scanshade/*.h) | $(OUT)/src
@@ -87,7 +98,7 @@ $(OUT)/scanshade: $(OUT)/host/cli.o $(OUT)/host/model.o $(HOST_OBJ) $(OUT)/libsc
 $(OUT)/bench: $(OUT)/host/bench.o $(HOST_OBJ) $(OUT)/libscanshade.a
 	$(CC) $(CFLAGS) -o $@ $^ $(HOST_LIBS)
 
-demo: deps $(OUT)/scanshade-demo
+demo: deps-host $(OUT)/scanshade-demo
 	$(OUT)/scanshade-demo out
 
 # ---- tests --------------------------------------------------------------------------------

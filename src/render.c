@@ -37,7 +37,7 @@ typedef struct vcache {
         int16_t n_q14[3];   /* Phong: unit normal in eye space */
     } a;
     uint8_t clip;
-    uint8_t unused;
+    uint8_t pad;     /* the cache entry stays 20 bytes either way */
 } vcache;
 
 /* Per object, once a frame. */
