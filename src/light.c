@@ -77,41 +77,52 @@ static int32_t dot_q16(shade_vec3 a, shade_vec3 b) /* unit vectors: q16_16 resul
     return (int32_t)shade_round_shift(shade_dot_q32(a, b), 16);
 }
 
+static int32_t clamp_display(int32_t v)
+{
+    return v < 0 ? 0 : v > 255 * SHADE_ONE_Q16 ? 255 * SHADE_ONE_Q16 : v;
+}
+
+/* Per pixel under Phong, so written for speed: channels unrolled, the view vector only made
+ * when some light has a specular term. */
 void shade_illuminate(const shade_lighting *l, shade_vec3 n, shade_vec3 p, int32_t rgb_q16[3])
 {
-    int32_t acc[3] = {l->ambient_q16[0], l->ambient_q16[1], l->ambient_q16[2]};
+    int32_t r = l->ambient_q16[0], g = l->ambient_q16[1], b = l->ambient_q16[2];
     shade_vec3 v = {0, 0, SHADE_ONE_Q16};
     if (l->local_viewer) {
         v.x = shade_sat32(-(int64_t)p.x), v.y = shade_sat32(-(int64_t)p.y), v.z = shade_sat32(-(int64_t)p.z);
         shade_normalize_q16(&v);
     }
-    for (uint8_t i = 0; i < l->count; i++) {
-        const shade_lit *li = &l->light[i];
-        shade_vec3 ld = li->dir;
+    for (const shade_lit *li = l->light, *end = l->light + l->count; li < end; li++) {
+        shade_vec3 pl;
+        const shade_vec3 *ld = &li->dir;
         if (li->is_point) {
-            ld.x = shade_sat32((int64_t)li->pos.x - p.x);
-            ld.y = shade_sat32((int64_t)li->pos.y - p.y);
-            ld.z = shade_sat32((int64_t)li->pos.z - p.z);
-            if (!shade_normalize_q16(&ld))
+            pl.x = shade_sat32((int64_t)li->pos.x - p.x);
+            pl.y = shade_sat32((int64_t)li->pos.y - p.y);
+            pl.z = shade_sat32((int64_t)li->pos.z - p.z);
+            if (!shade_normalize_q16(&pl))
                 continue; /* the surface point is at the light: no direction to shade by */
+            ld = &pl;
         }
-        const int32_t ndotl = dot_q16(n, ld);
+        const int32_t ndotl = dot_q16(n, *ld);
         if (ndotl <= 0)
             continue;
         const int32_t ndotl_q14 = (ndotl + 2) >> 2;
-        for (int c = 0; c < 3; c++)
-            acc[c] += (li->diffuse_q8[c] * ndotl_q14) >> 6;
+        r += (li->diffuse_q8[0] * ndotl_q14) >> 6;
+        g += (li->diffuse_q8[1] * ndotl_q14) >> 6;
+        b += (li->diffuse_q8[2] * ndotl_q14) >> 6;
         if (li->specular_q8[0] | li->specular_q8[1] | li->specular_q8[2]) {
             /* R.V with R = 2(N.L)N - L */
             const int32_t rv =
-                (int32_t)shade_round_shift(2 * (int64_t)ndotl * dot_q16(n, v), 16) - dot_q16(ld, v);
+                (int32_t)shade_round_shift(2 * (int64_t)ndotl * dot_q16(n, v), 16) - dot_q16(*ld, v);
             if (rv > 0) {
-                const int32_t s = (shade_pow_q16(rv, l->shininess) + 2) >> 2; /* q2_14 */
-                for (int c = 0; c < 3; c++)
-                    acc[c] += (li->specular_q8[c] * s) >> 6;
+                const int32_t sp = (shade_pow_q16(rv, l->shininess) + 2) >> 2; /* q2_14 */
+                r += (li->specular_q8[0] * sp) >> 6;
+                g += (li->specular_q8[1] * sp) >> 6;
+                b += (li->specular_q8[2] * sp) >> 6;
             }
         }
     }
-    for (int c = 0; c < 3; c++)
-        rgb_q16[c] = acc[c] < 0 ? 0 : acc[c] > 255 * SHADE_ONE_Q16 ? 255 * SHADE_ONE_Q16 : acc[c];
+    rgb_q16[0] = clamp_display(r);
+    rgb_q16[1] = clamp_display(g);
+    rgb_q16[2] = clamp_display(b);
 }

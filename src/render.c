@@ -627,38 +627,57 @@ static void span_gouraud(frame *f, const span *sp)
     }
 }
 
-/* Phong: the normal steps like Gouraud's intensity, is renormalised, and lit, per pixel. */
+/* Phong: the normal steps like Gouraud's intensity, is renormalised, and lit, per pixel. The
+ * eye position steps along too only when a point light or a local viewer needs it. Everything
+ * the loop reads is in locals (stores through a byte pointer could alias anything else). */
+static inline __attribute__((always_inline)) void
+phong_loop(uint8_t *px, uint16_t *z, const span *sp, const shade_lighting *light, shade_format fmt, unsigned bpp,
+           uint32_t *covered)
+{
+    const int32_t n = sp->n;
+    const int with_pos = light->has_point;
+    uint32_t depth = (uint32_t)sp->depth;
+    const uint32_t ddepth = (uint32_t)sp->ddepth;
+    uint32_t ax = (uint32_t)sp->a[0], ay = (uint32_t)sp->a[1], az = (uint32_t)sp->a[2];
+    const uint32_t dx = (uint32_t)sp->da[0], dy = (uint32_t)sp->da[1], dz = (uint32_t)sp->da[2];
+    uint32_t px3 = (uint32_t)sp->a[3], py3 = (uint32_t)sp->a[4], pz3 = (uint32_t)sp->a[5];
+    const uint32_t dpx = (uint32_t)sp->da[3], dpy = (uint32_t)sp->da[4], dpz = (uint32_t)sp->da[5];
+    uint32_t fresh = 0;
+    for (int32_t i = 0; i < n; i++) {
+        const uint16_t d = (uint16_t)(depth >> 14);
+        if (d > z[i]) {
+            fresh += z[i] == 0;
+            z[i] = d;
+            /* q2_30 -> q16_16, then unit length by the reciprocal root of |n|^2 */
+            const int32_t nx = shade_asr((int32_t)ax + 8192, 14), ny = shade_asr((int32_t)ay + 8192, 14),
+                          nz = shade_asr((int32_t)az + 8192, 14);
+            const uint64_t len2 = (uint64_t)((int64_t)nx * nx + (int64_t)ny * ny + (int64_t)nz * nz);
+            const int64_t k = shade_rsqrt_q28((uint32_t)(len2 >> 4)); /* |n| <= 1: fits */
+            const shade_vec3 nn = {(int32_t)shade_round_shift(nx * k, 16), (int32_t)shade_round_shift(ny * k, 16),
+                                   (int32_t)shade_round_shift(nz * k, 16)};
+            const shade_vec3 p = {(int32_t)px3, (int32_t)py3, (int32_t)pz3};
+            int32_t rgb[3];
+            shade_illuminate(light, nn, p, rgb);
+            shade_pack_pixel(px + (unsigned)i * bpp, fmt, (uint32_t)(rgb[0] + 32768) >> 16,
+                             (uint32_t)(rgb[1] + 32768) >> 16, (uint32_t)(rgb[2] + 32768) >> 16);
+        }
+        depth += ddepth;
+        ax += dx, ay += dy, az += dz;
+        if (with_pos)
+            px3 += dpx, py3 += dpy, pz3 += dpz;
+    }
+    *covered += fresh;
+}
+
 static void span_phong(frame *f, const span *sp)
 {
     const shade_lighting *light = &f->obj[sp->left->object].light;
     uint8_t *px = f->row + (size_t)sp->x * f->bpp;
     uint16_t *z = f->zrow + sp->x;
-    uint32_t depth = (uint32_t)sp->depth;
-    const uint32_t ddepth = (uint32_t)sp->ddepth;
-    uint32_t a[MAX_ATTRS];
-    for (int k = 0; k < MAX_ATTRS; k++)
-        a[k] = (uint32_t)sp->a[k];
-    for (int32_t i = 0; i < sp->n; i++) {
-        const uint16_t d = (uint16_t)(depth >> 14);
-        if (d > z[i]) {
-            f->st.pixels_covered += z[i] == 0;
-            z[i] = d;
-            /* q2_30 -> q16_16, then unit length by the reciprocal root of |n|^2 */
-            const int32_t nx = shade_asr((int32_t)a[0] + 8192, 14), ny = shade_asr((int32_t)a[1] + 8192, 14),
-                          nz = shade_asr((int32_t)a[2] + 8192, 14);
-            const uint64_t len2 = (uint64_t)((int64_t)nx * nx + (int64_t)ny * ny + (int64_t)nz * nz);
-            const int64_t k = shade_rsqrt_q28((uint32_t)(len2 >> 4)); /* |n| <= 1: fits */
-            const shade_vec3 n = {(int32_t)shade_round_shift(nx * k, 16), (int32_t)shade_round_shift(ny * k, 16),
-                                  (int32_t)shade_round_shift(nz * k, 16)};
-            const shade_vec3 p = {(int32_t)a[3], (int32_t)a[4], (int32_t)a[5]};
-            int32_t rgb[3];
-            shade_illuminate(light, n, p, rgb);
-            shade_pack_pixel(px + (unsigned)i * f->bpp, f->format, (uint32_t)(rgb[0] + 32768) >> 16,
-                             (uint32_t)(rgb[1] + 32768) >> 16, (uint32_t)(rgb[2] + 32768) >> 16);
-        }
-        depth += ddepth;
-        for (int k = 0; k < MAX_ATTRS; k++)
-            a[k] += (uint32_t)sp->da[k];
+    switch (f->format) {
+    case SHADE_GRAY8: phong_loop(px, z, sp, light, SHADE_GRAY8, 1, &f->st.pixels_covered); break;
+    case SHADE_RGB565: phong_loop(px, z, sp, light, SHADE_RGB565, 2, &f->st.pixels_covered); break;
+    default: phong_loop(px, z, sp, light, SHADE_RGB888, 3, &f->st.pixels_covered); break;
     }
 }
 
