@@ -101,8 +101,10 @@ typedef struct frame {
     objstate *obj;
     vcache *vc;
     int32_t *bucket_head;  /* h + 1: first polygon whose top row this is */
-    int32_t *edge_delta;   /* h + 1: active edge count change per row */
-    uint32_t *bucket_next; /* one link per polygon */
+    int32_t *edge_delta;   /* h + 1: active edge count change per row (in the edge pool's
+                              memory: it is only needed before the first edge exists) */
+    void *bucket_next;     /* one link per polygon: uint16 when there are fewer than 65535 */
+    int wide_links;
     uint16_t *zrow;        /* q0_16: near / (-z), 0 = nothing */
     uint8_t *row;
     uint8_t *edge_pool;
@@ -118,16 +120,45 @@ static unsigned attrs_for(shade_shading m) { return m == SHADE_GOURAUD ? 3u : m 
 
 static size_t edge_stride(shade_shading m) { return align8(sizeof(edge) + 12u * attrs_for(m)); }
 
+static int wide_links(uint32_t polygons) { return polygons >= 0xFFFFu; }
+
 static size_t fixed_bytes(const shade_work_dims *d)
 {
     return align8(sizeof(objstate) * d->objects) + align8(sizeof(vcache) * d->vertices) +
-           2 * align8(sizeof(int32_t) * (d->height + 1u)) + align8(sizeof(uint32_t) * d->polygons) +
+           align8(sizeof(int32_t) * (d->height + 1u)) +
+           align8((wide_links(d->polygons) ? 4u : 2u) * (size_t)d->polygons) +
            align8(sizeof(uint16_t) * d->width) + align8((size_t)shade_format_bytes(d->format) * d->width);
+}
+
+/* The edge pool, which also holds the per-row edge counts of the polygon pass. */
+static size_t pool_bytes(const shade_work_dims *d)
+{
+    const size_t edges = edge_stride(d->shading) * d->edges, counts = align8(sizeof(int32_t) * (d->height + 1u));
+    return edges > counts ? edges : counts;
 }
 
 size_t shade_work_size(const shade_work_dims *d)
 {
-    return fixed_bytes(d) + edge_stride(d->shading) * d->edges;
+    return fixed_bytes(d) + pool_bytes(d);
+}
+
+/* The polygon after g in its bucket, or -1. */
+static int32_t next_polygon(const frame *f, uint32_t g)
+{
+    if (f->wide_links) {
+        const uint32_t v = ((const uint32_t *)f->bucket_next)[g];
+        return v == UINT32_MAX ? -1 : (int32_t)v;
+    }
+    const uint16_t v = ((const uint16_t *)f->bucket_next)[g];
+    return v == 0xFFFFu ? -1 : (int32_t)v;
+}
+
+static void set_next_polygon(frame *f, uint32_t g, int32_t next) /* next: a polygon, or -1 */
+{
+    if (f->wide_links)
+        ((uint32_t *)f->bucket_next)[g] = (uint32_t)next;
+    else
+        ((uint16_t *)f->bucket_next)[g] = (uint16_t)next;
 }
 
 void shade_scene_dims(const shade_scene *s, uint16_t width, uint16_t height, shade_format format,
@@ -872,7 +903,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
         return SHADE_ERR_ARGS;
     d.edges = 0;
     const size_t fixed = fixed_bytes(&d);
-    if (work_bytes < fixed)
+    if (work_bytes < fixed + pool_bytes(&d))
         return SHADE_ERR_WORK;
 
     f.s = s;
@@ -895,15 +926,15 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     w += align8(sizeof(vcache) * d.vertices);
     f.bucket_head = (int32_t *)(void *)w;
     w += align8(sizeof(int32_t) * (d.height + 1u));
-    f.edge_delta = (int32_t *)(void *)w;
-    w += align8(sizeof(int32_t) * (d.height + 1u));
-    f.bucket_next = (uint32_t *)(void *)w;
-    w += align8(sizeof(uint32_t) * d.polygons);
+    f.wide_links = wide_links(d.polygons);
+    f.bucket_next = w;
+    w += align8((f.wide_links ? 4u : 2u) * (size_t)d.polygons);
     f.zrow = (uint16_t *)(void *)w;
     w += align8(sizeof(uint16_t) * d.width);
     f.row = w;
     w += align8((size_t)f.bpp * d.width);
     f.edge_pool = w;
+    f.edge_delta = (int32_t *)(void *)w;
     f.edge_stride = edge_stride(s->shading);
     const size_t cap = (work_bytes - fixed) / f.edge_stride;
     f.edge_capacity = cap > NIL - 1u ? NIL - 1u : (uint32_t)cap;
@@ -961,7 +992,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
             }
             f.edge_delta[top] += (int32_t)edges;
             const uint32_t g = f.obj[i].first_polygon + p;
-            f.bucket_next[g] = (uint32_t)f.bucket_head[top];
+            set_next_polygon(&f, g, f.bucket_head[top]);
             f.bucket_head[top] = (int32_t)g;
             f.st.polygons_drawn++;
         }
@@ -991,7 +1022,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     if (sink->begin_frame && sink->begin_frame(sink->user, f.w, f.h, f.format))
         return SHADE_ERR_SINK;
     for (int32_t y = 0; y < f.h; y++) {
-        for (int32_t g = f.bucket_head[y]; g >= 0; g = (int32_t)f.bucket_next[g])
+        for (int32_t g = f.bucket_head[y]; g >= 0; g = next_polygon(&f, (uint32_t)g))
             activate(&f, (uint32_t)g);
         clear_row(&f, bg);
         draw_row(&f, y);

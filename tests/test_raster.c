@@ -151,6 +151,8 @@ static void test_tiny_polygons(void **state)
     (void)state;
     /* cells of a fifth of a pixel: most polygons cover no pixel centre at all */
     check_tiling(200, 150, 0.2, -0.2, -0.2 + 40.0 / 256, 0.1, 0.1 + 30.0 / 256, SHADE_GOURAUD);
+    /* over 65535 polygons: the renderer's polygon links switch from 16 to 32 bits */
+    check_tiling(300, 150, 0.2, -0.3, -0.3 + 90.0 / 256, -0.2, -0.2 + 45.0 / 256, SHADE_FLAT);
 }
 
 static void test_concave_even_odd(void **state)
