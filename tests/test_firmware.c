@@ -19,6 +19,8 @@
 #include <unistd.h>
 #include <cmocka.h>
 
+#include "test_util.h"
+
 #include "frame_util.h"
 #include "scene.h"
 
@@ -40,18 +42,6 @@ static pid_t spawn(char *const argv[], const char *log)
     return pid;
 }
 
-static int wait_status(pid_t pid, int seconds)
-{
-    for (int i = 0; i < seconds * 100; i++) {
-        int st;
-        if (waitpid(pid, &st, WNOHANG) == pid)
-            return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        usleep(10000);
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, NULL, 0);
-    return -1;
-}
 
 typedef struct board_case { const char *machine, *dir; uint16_t w, h; int small; } board_case;
 
@@ -88,7 +78,7 @@ static void run_board(const board_case *b, int reliable, const char *faults)
     if (!faults)
         dargv[10] = NULL;
     const pid_t dp = spawn(dargv, dlog);
-    const int ds = wait_status(dp, 120), qs = wait_status(qp, 30);
+    const int ds = tu_wait_exit(dp, 120), qs = tu_wait_exit(qp, 30);
     char line[600];
     FILE *f = fopen(dlog, "r");
     while (f && fgets(line, sizeof line, f))

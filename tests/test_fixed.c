@@ -8,18 +8,14 @@
 #include <stdlib.h>
 #include <cmocka.h>
 
+#include "test_util.h"
+
 #include "scanshade/fixed.h"
 #include "scanshade/geom.h"
 #include "scanshade/light.h"
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15u;
-static uint64_t rnd(void) /* xorshift64* */
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return rng_state * 2685821657736338717u;
-}
+static uint64_t rnd(void) { return tu_rand64(&rng_state); }
 
 static void test_shifts_and_rounding(void **state)
 {

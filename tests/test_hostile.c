@@ -13,6 +13,8 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "test_util.h"
+
 #include "frame_util.h"
 #include "scene.h"
 
@@ -20,13 +22,7 @@
 #define H 64
 
 static uint64_t rng_state = 0xA4093822299F31D0u;
-static uint64_t rnd(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return rng_state * 2685821657736338717u;
-}
+static uint64_t rnd(void) { return tu_rand64(&rng_state); }
 
 /* A sink that checks the row contract and counts calls. */
 typedef struct checker {

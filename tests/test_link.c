@@ -22,6 +22,8 @@
 #include <unistd.h>
 #include <cmocka.h>
 
+#include "test_util.h"
+
 #include "frame_util.h"
 #include "link.h"
 #include "scene.h"
@@ -107,19 +109,6 @@ static pid_t spawn(char *const argv[], int preload, int *out_fd)
     return pid;
 }
 
-static int wait_status(pid_t pid, int seconds)
-{
-    for (int i = 0; i < seconds * 100; i++) {
-        int st;
-        const pid_t r = waitpid(pid, &st, WNOHANG);
-        if (r == pid)
-            return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        usleep(10000);
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, NULL, 0);
-    return -1; /* hung */
-}
 
 static void test_missing_port_and_bad_baud(void **state)
 {
@@ -161,7 +150,7 @@ static void run_sp_child(int preload, int want_status)
         assert_memory_equal(buf, "ping", 4);
         assert_int_equal(write(m, "pong", 4), 4);
     }
-    const int st = wait_status(pid, 10);
+    const int st = tu_wait_exit(pid, 10);
     print_message("libserialport over a pty %s the shim: child exit %d\n", preload ? "with" : "without", st);
     assert_int_equal(st, want_status);
     close(m);
@@ -233,7 +222,7 @@ static void pty_pair(int reliable)
     char *sargv[] = {send, "send", "--port", pts, "--baud", "921600", "--encoding", "delta",
                      reliable ? "--reliable" : NULL, NULL};
     const pid_t sp = spawn(sargv, 1, NULL);
-    const int ss = wait_status(sp, 30), ds = wait_status(dp, 30);
+    const int ss = tu_wait_exit(sp, 30), ds = tu_wait_exit(dp, 30);
     print_message("pty %s: sender exit %d, display exit %d\n", reliable ? "reliable" : "one-way", ss, ds);
     assert_int_equal(ss, 0);
     assert_int_equal(ds, 0);
@@ -268,8 +257,8 @@ static void test_unix_socket_reliable(void **state)
         usleep(10000);
     char *sargv[] = {send, "send", "--connect", sock, "--reliable", "--encoding", "raw", NULL};
     const pid_t sp = spawn(sargv, 0, NULL);
-    assert_int_equal(wait_status(sp, 30), 0);
-    assert_int_equal(wait_status(dp, 30), 0);
+    assert_int_equal(tu_wait_exit(sp, 30), 0);
+    assert_int_equal(tu_wait_exit(dp, 30), 0);
     check_frames(dir);
 }
 
@@ -286,7 +275,7 @@ static void test_silent_peers_time_out(void **state)
     snprintf(fds, sizeof fds, "fd:%d,%d", up[0], down[1]);
     char *sargv[] = {send, "send", "--to", fds, "--reliable", "--timeout-ms", "10", NULL};
     const pid_t sp = spawn(sargv, 0, NULL);
-    const int ss = wait_status(sp, 20);
+    const int ss = tu_wait_exit(sp, 20);
     print_message("reliable sender, silent display: exit %d\n", ss);
     assert_int_equal(ss, 1);
     /* a display whose sender never sends */
@@ -295,7 +284,7 @@ static void test_silent_peers_time_out(void **state)
     snprintf(fds, sizeof fds, "fd:%d,%d", idle[0], idle[1]);
     char *dargv[] = {disp, "--port", fds, "--timeout", "0.5", "--quiet", "--out", "/tmp", NULL};
     const pid_t dp = spawn(dargv, 0, NULL);
-    const int ds = wait_status(dp, 20);
+    const int ds = tu_wait_exit(dp, 20);
     print_message("display, silent sender: exit %d\n", ds);
     assert_int_equal(ds, 3);
     close(down[0]), close(down[1]), close(up[0]), close(up[1]), close(idle[0]), close(idle[1]);

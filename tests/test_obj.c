@@ -12,6 +12,8 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "test_util.h"
+
 #include "frame_util.h"
 #include "obj.h"
 #include "scene.h"
@@ -129,13 +131,7 @@ static void test_errors_name_the_line(void **state)
 }
 
 static uint64_t rng_state = 0x3C6EF372FE94F82Bu;
-static uint32_t rnd(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (uint32_t)((rng_state * 2685821657736338717u) >> 32);
-}
+static uint32_t rnd(void) { return (uint32_t)(tu_rand64(&rng_state) >> 32); }
 
 static void test_hostile_corpus(void **state)
 {

@@ -10,17 +10,13 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "test_util.h"
+
 #include "frame_util.h"
 #include "scene.h"
 
 static uint64_t rng_state = 0x13198A2E03707344u;
-static double urand(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (double)((rng_state * 2685821657736338717u) >> 11) / 9007199254740992.0;
-}
+static double urand(void) { return (double)(tu_rand64(&rng_state) >> 11) / 9007199254740992.0; }
 
 #define SIZE 256 /* 256 x 256 with tan 0.5 at z = -1: screen = 128 + 256 x, exact in q28_4 */
 

@@ -9,16 +9,12 @@
 #include <stdio.h>
 #include <cmocka.h>
 
+#include "test_util.h"
+
 #include "step.h"
 
 static uint64_t rng_state = 0x243F6A8885A308D3u;
-static uint64_t rnd(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return rng_state * 2685821657736338717u;
-}
+static uint64_t rnd(void) { return tu_rand64(&rng_state); }
 
 static int32_t rand_in(int32_t lo, int32_t hi)
 {

@@ -9,16 +9,12 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "test_util.h"
+
 #include "scanshade/wire.h"
 
 static uint64_t rng_state = 0xB7E151628AED2A6Bu;
-static uint32_t rnd(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return (uint32_t)((rng_state * 2685821657736338717u) >> 32);
-}
+static uint32_t rnd(void) { return (uint32_t)(tu_rand64(&rng_state) >> 32); }
 
 static void test_crc_check_values(void **state)
 {
