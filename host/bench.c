@@ -260,7 +260,7 @@ static void model_figures(const char *self)
 static void firmware_figures(const char *self)
 {
     static const struct { const char *board; double instr_per_tick; } boards[] = {
-        {"mps2-an385", 40.0}, {"mps2-an386", 40.0}, {"microbit", 62.5}};
+        {"mps2-an385", 40.0}, {"mps2-an386", 40.0}, {"mps2-an500", 40.0}, {"microbit", 62.5}};
     char dir[4096];
     snprintf(dir, sizeof dir, "%s", self);
     char *slash = strrchr(dir, '/');

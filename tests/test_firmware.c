@@ -45,9 +45,12 @@ static pid_t spawn(char *const argv[], const char *log)
 
 typedef struct board_case { const char *machine, *dir; uint16_t w, h; int small; } board_case;
 
+/* the MPS2 boards first, the micro:bit last */
+
 static const board_case boards[] = {
     {"mps2-an385", "mps2-an385", 320, 240, 0},
     {"mps2-an386", "mps2-an386", 320, 240, 0},
+    {"mps2-an500", "mps2-an500", 320, 240, 0},
     {"microbit", "microbit", 160, 128, 1},
 };
 
@@ -129,9 +132,10 @@ static void test_reliable_with_faults(void **state)
     (void)state;
     if (!have_qemu())
         fail_msg("qemu-system-arm is not installed (Debian: qemu-system-arm; make deps installs it)");
+    const size_t last = sizeof boards / sizeof boards[0] - 1; /* the micro:bit */
     run_board(&boards[0], 1, NULL);
     run_board(&boards[0], 1, "1e-3");
-    run_board(&boards[2], 1, "1e-3");
+    run_board(&boards[last], 1, "1e-3");
 }
 
 int main(int argc, char **argv)
