@@ -256,12 +256,11 @@ static void hmap_free(hmap *h)
     free(h->vals);
 }
 
-static uint64_t pos_key(shade_vec3 p)
+/* Three 32-bit values folded into a map key. Different triples may share a key: every user
+ * compares the real values on a hit. */
+static uint64_t key3(uint32_t a, uint32_t b, uint32_t c)
 {
-    /* 21 bits each of the q16_16 value is not enough in general: hash all 96 bits down */
-    uint64_t k = (uint64_t)(uint32_t)p.x * 0x100000001B3u;
-    k ^= (uint64_t)(uint32_t)p.y + 0x9E3779B97F4A7C15u + (k << 6) + (k >> 2);
-    k ^= (uint64_t)(uint32_t)p.z * 0xC2B2AE3D27D4EB4Fu + (k << 6) + (k >> 2);
+    const uint64_t k = (uint64_t)a ^ (uint64_t)b << 21 ^ (uint64_t)c << 42 ^ (uint64_t)c >> 22;
     return k == UINT64_MAX ? 0 : k;
 }
 
@@ -349,7 +348,9 @@ int obj_read(FILE *f, const char *name, const obj_options *opt, host_mesh *out, 
         fixed[i].y = shapes_q16((pos[i][1] - centre[1]) * scale);
         fixed[i].z = shapes_q16((pos[i][2] - centre[2]) * scale);
         /* weld: the first vertex at the same position stands for all (exact q16_16 match) */
-        weld[i] = opt->weld ? hmap_get(&h, pos_key(fixed[i]), (uint32_t)i) : (uint32_t)i;
+        weld[i] = opt->weld ? hmap_get(&h, key3((uint32_t)fixed[i].x, (uint32_t)fixed[i].y, (uint32_t)fixed[i].z),
+                                       (uint32_t)i)
+                            : (uint32_t)i;
         if (opt->weld && memcmp(&fixed[weld[i]], &fixed[i], sizeof fixed[i]) != 0)
             weld[i] = (uint32_t)i; /* a hash collision, not the same point */
     }
@@ -406,6 +407,7 @@ int obj_read(FILE *f, const char *name, const obj_options *opt, host_mesh *out, 
     /* final vertices: unique (position, normal) pairs */
     vec vpos = {0, 0, 0, sizeof(shade_vec3)}, vnrm = {0, 0, 0, sizeof(shade_vec3_q14)};
     vec idx = {0, 0, 0, sizeof(uint16_t)}, starts = {0, 0, 0, sizeof(uint32_t)};
+    vec vsrc = {0, 0, 0, sizeof(uint32_t)}; /* the (welded) file vertex each one comes from */
     hmap vh = {0, 0, 0};
     if (rc == 0 && hmap_init(&vh, nc))
         rc = fail(&p, p.line, "out of memory");
@@ -415,7 +417,6 @@ int obj_read(FILE *f, const char *name, const obj_options *opt, host_mesh *out, 
         const size_t end = k + 1 < nf ? fs[k + 1] : nc;
         for (size_t i = fs[k]; rc == 0 && i < end; i++) {
             const uint32_t w = weld[cs[i].v];
-            uint64_t key;
             shade_vec3_q14 n = {0, 0, 0};
             if (all_vn) {
                 double v[3] = {nrm[cs[i].vn][0], nrm[cs[i].vn][1], nrm[cs[i].vn][2]};
@@ -431,16 +432,14 @@ int obj_read(FILE *f, const char *name, const obj_options *opt, host_mesh *out, 
                 unit_d(s);
                 n = to_q14(s);
             }
-            key = (uint64_t)w << 40 ^ (uint64_t)(uint16_t)n.x << 26 ^ (uint64_t)(uint16_t)n.y << 13 ^
-                  (uint64_t)(uint16_t)n.z ^ ((uint64_t)(uint16_t)n.y << 50);
+            /* one vertex per (file vertex, normal) pair */
             const uint32_t fresh = (uint32_t)vpos.n;
-            uint32_t vi = hmap_get(&vh, key == UINT64_MAX ? 0 : key, fresh);
-            if (vi != fresh && (memcmp(&((shade_vec3 *)vpos.p)[vi], &fixed[w], sizeof(shade_vec3)) != 0 ||
-                                memcmp(&((shade_vec3_q14 *)vnrm.p)[vi], &n, sizeof n) != 0)) {
-                vi = fresh; /* a collision: give it its own vertex */
-            }
+            uint32_t vi = hmap_get(&vh, key3(w, (uint32_t)(uint16_t)n.x << 16 | (uint16_t)n.y, (uint16_t)n.z), fresh);
+            if (vi != fresh && (((uint32_t *)vsrc.p)[vi] != w ||
+                                memcmp(&((shade_vec3_q14 *)vnrm.p)[vi], &n, sizeof n) != 0))
+                vi = fresh; /* another pair with the same key: this one gets its own vertex */
             if (vi == fresh) {
-                if (vec_push(&vpos, &fixed[w]) || vec_push(&vnrm, &n))
+                if (vec_push(&vpos, &fixed[w]) || vec_push(&vnrm, &n) || vec_push(&vsrc, &w))
                     rc = fail(&p, fl[k], "out of memory");
                 if (vpos.n > SHADE_MAX_VERTICES)
                     rc = fail(&p, fl[k], "the mesh needs more than %u vertices (after splitting by normal); "
@@ -494,6 +493,7 @@ int obj_read(FILE *f, const char *name, const obj_options *opt, host_mesh *out, 
         free(idx.p);
         free(starts.p);
     }
+    free(vsrc.p);
     free(corner_vertex);
     free(fixed);
     free(weld);

@@ -42,9 +42,8 @@ typedef struct vcache {
 
 /* Per object, once a frame. */
 typedef struct objstate {
-    shade_transform to_eye;  /* view after model */
-    int64_t to_eye_q16[3][4];/* the same as one matrix, scale folded in, and the translation */
-    shade_mat3 normal_rot;   /* rotation part of to_eye, for normals */
+    int64_t to_eye_q16[3][4];/* view after model: one matrix, scale folded in, and the move */
+    shade_mat3 normal_rot;   /* its rotation part, for normals */
     shade_lighting light;
     uint32_t first_vertex;   /* into the vertex cache */
     uint32_t first_polygon;  /* into the bucket links */
@@ -235,15 +234,15 @@ static void eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
     }
 }
 
-static void fold_transform(objstate *o)
+static void fold_transform(objstate *o, const shade_transform *t)
 {
     for (int i = 0; i < 3; i++) {
         for (int j = 0; j < 3; j++) {
-            const int64_t v = shade_round_shift((int64_t)o->to_eye.rot.m[i][j] * o->to_eye.scale, 16);
+            const int64_t v = shade_round_shift((int64_t)t->rot.m[i][j] * t->scale, 16);
             const int64_t lim = INT64_C(256) * SHADE_ONE_Q16;
             o->to_eye_q16[i][j] = v > lim ? lim : v < -lim ? -lim : v;
         }
-        o->to_eye_q16[i][3] = i == 0 ? o->to_eye.move.x : i == 1 ? o->to_eye.move.y : o->to_eye.move.z;
+        o->to_eye_q16[i][3] = i == 0 ? t->move.x : i == 1 ? t->move.y : t->move.z;
     }
 }
 
@@ -712,8 +711,9 @@ static void span_phong(frame *f, const span *sp)
     }
 }
 
-/* Per-pixel steps for the span between edges l and r on this row: one reciprocal of the span
- * width, then one multiply per attribute. */
+/* Per-pixel steps for the span between edges l and r on this row: a triangle's come from its
+ * plane (found at activation); other polygons' from one reciprocal of the span width and one
+ * multiply per attribute. */
 static void fill_span(frame *f, const edge *l, const edge *r)
 {
     /* Pixel x is inside when its centre x + 1/2 lies in [xl, xr): the top-left rule's
@@ -944,8 +944,8 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     for (uint8_t i = 0; i < s->object_count; i++) {
         objstate *o = &f.obj[i];
         const shade_object *ob = &s->objects[i];
-        o->to_eye = shade_transform_compose(&s->camera.view, &ob->model);
-        fold_transform(o);
+        const shade_transform to_eye = shade_transform_compose(&s->camera.view, &ob->model);
+        fold_transform(o, &to_eye);
         o->normal_rot = shade_mat3_mul(&s->camera.view.rot, &ob->model.rot);
         shade_lighting_setup(&o->light, &ob->material, s->ambient, s->lights, s->light_count,
                              &s->camera.view, (s->flags & SHADE_LOCAL_VIEWER) != 0);
