@@ -16,6 +16,22 @@ static void give_rec(frame *f, uint16_t i)
     f->free_rec = i;
 }
 
+/* Whether triangle a's left edge lies left of b's on this row: by the exact crossing
+ * ((x - 8) / 16 = p - 1 + (e + 1) / den, frame.h), and where they cross at one point (a shared
+ * top vertex, as in every fan), by which goes left faster below it. */
+static int left_of(const tri_rec *a, const tri_rec *b)
+{
+    const pdda *l = &a->left, *r = &b->left;
+    if (l->p != r->p)
+        return l->p < r->p;
+    const int64_t fl = (int64_t)(l->e + 1) * r->den, fr = (int64_t)(r->e + 1) * l->den;
+    if (fl != fr)
+        return fl < fr;
+    /* slopes: (step den + estep) / den is 16 dx / den, so |step den + estep| < 2^23 */
+    const int64_t sl = (int64_t)l->step * l->den + l->estep, sr = (int64_t)r->step * r->den + r->estep;
+    return sl * r->den < sr * l->den;
+}
+
 void shade__activate(frame *f, uint32_t g, int32_t row)
 {
     uint8_t oi = 0;
@@ -44,9 +60,30 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     } else {
         h->kind = REC_NGON;
         shade__ngon_setup(f, (ngon_rec *)h, pv, n, row);
+        h->next = f->head_rec; /* n-gons first: their spans are tested pixel by pixel anyway */
+        f->head_rec = i;
+        return;
     }
-    h->next = f->head_rec;
-    f->head_rec = i;
+    /* Triangles in the order of their first pixel on this row, so that the spans of a closed
+     * mesh, which abut, come left to right and each lands beyond what the row has drawn: such a
+     * span needs no depth test (span.c). The order is kept only where the list stays sorted on
+     * its own, which it does while triangles do not cross; any order draws the same pixels. */
+    uint16_t prev = NIL;
+    for (uint16_t k = f->head_rec; k != NIL;) {
+        const rec_head *o = rec_at(f, k);
+        if (o->kind == REC_TRI && left_of((const tri_rec *)h, (const tri_rec *)o))
+            break;
+        prev = k;
+        k = o->next;
+    }
+    if (prev == NIL) {
+        h->next = f->head_rec;
+        f->head_rec = i;
+    } else {
+        rec_head *before = rec_at(f, prev);
+        h->next = before->next;
+        before->next = i;
+    }
 }
 
 /* Takes record i (and an n-gon's edges) out of the list; prev is the record before it, or NIL. */

@@ -15,7 +15,9 @@
  *                 int16 q12_4 offsets from the frame's centre, which the guard band allows
  *   depth         z16 = near / (-z_eye) in 1/65535 units (uint16 in the cache), stepped and
  *                 kept in the depth row as uint32 q16_16 of those units
- *   Gouraud       r, g, b in q8_16 display units (255 = full scale), q8_8 in the cache
+ *   Gouraud       r, g, b in q8_16 display units (255 = full scale), q8_8 in the cache; for
+ *                 RGB565 the raster takes them in the fields' own units instead (q5_16, q6_16,
+ *                 q5_16: 31, 63, 31 = full scale), so a pixel is three shifts and no table
  *   Phong         unit normal q2_30 (q2_14 in the cache), eye position q16_16
  */
 #ifndef SCANSHADE_FRAME_H
@@ -90,6 +92,18 @@ typedef struct dda {
     uint32_t dy;         /* the edge's height, q28_4, > 0 */
 } dda;
 
+/* A triangle's edge counted in pixels: the first pixel whose centre is at or right of the
+ * edge's crossing of a row, ceil((x - 8) / 16), which is where a left edge starts its span and
+ * a right edge ends it (the top-left rule's horizontal half). With x = xa + dx off / dy it is
+ * (N + den - 1) / den rounded down, N = (xa - 8) dy + dx off and den = 16 dy, kept exactly as
+ * p + e / den and stepped like the dda, so a span's bounds cost nothing per row. */
+typedef struct pdda {
+    int32_t p;           /* the pixel */
+    int32_t step;        /* floor of the step per row, pixels */
+    uint32_t e, estep;   /* remainders, in [0, den) */
+    uint32_t den;        /* 16 dy, > 0 */
+} pdda;
+
 /* An active record: a triangle, an n-gon's header, or one edge of an n-gon. */
 enum { REC_TRI = 1, REC_NGON = 2, REC_NEDGE = 3 };
 
@@ -109,7 +123,7 @@ typedef struct rec_head {
  * attr[] holds nattr values at the first pixel, then their dx, then their dy. */
 typedef struct tri_rec {
     rec_head h;
-    dda left, right;
+    pdda left, right;
     int32_t first;         /* the first pixel of the row the values stand at */
     int16_t y_switch;      /* from this row the short side is the edge v1 -> v2 */
     uint8_t short_left;    /* the short side (v0 -> v1 -> v2) is the left edge */
@@ -142,6 +156,7 @@ typedef struct frame {
     shade_format format;
     unsigned bpp;
     unsigned nattr;
+    int32_t chan_max[3];   /* Gouraud: full scale of each channel as the raster steps it */
     int64_t guard_kx_q16, guard_ky_q16; /* cache band half-widths per unit of -z */
     int64_t clip_kx_q16, clip_ky_q16;   /* guard band half-widths per unit of -z */
     int64_t proj_x, proj_y;             /* 8 W 2^16 and 8 H 2^16: the projection's scales */
@@ -155,6 +170,7 @@ typedef struct frame {
     uint32_t *zrow;        /* depth per pixel, q16_16 of z16 as stepped, 0 = nothing: kept
                               whole (not z16) so that the depth test needs no shift */
     uint8_t *row;
+    int bg_byte;           /* the byte every byte of a background pixel is, or -1 */
     int32_t touch_lo, touch_hi; /* the hull of the pixels this row's spans wrote: beyond it the
                                    rows hold the background and depth 0 */
     uint8_t *pool;         /* active records, rec_stride bytes each */
@@ -206,6 +222,7 @@ int shade__build_polygon(const frame *f, uint8_t oi, uint32_t p, int with_attrs,
 /* setup.c */
 uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p);
 void shade__dda_init(dda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);
+void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);
 void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row);
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row);
 
@@ -225,6 +242,16 @@ static inline void dda_step(dda *d)
     if (d->rem >= d->dy) {
         d->rem -= d->dy;
         d->xq++;
+    }
+}
+
+static inline void pdda_step(pdda *d)
+{
+    d->p += d->step;
+    d->e += d->estep;
+    if (d->e >= d->den) {
+        d->e -= d->den;
+        d->p++;
     }
 }
 

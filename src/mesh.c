@@ -10,6 +10,14 @@ uint32_t shade_mesh_check(const shade_mesh *m)
         return UINT32_MAX;
     if (m->poly_start && m->poly_start[0] != 0)
         return UINT32_MAX;
+    if (!m->poly_start) { /* one size: every index in one pass, the first bad polygon found after */
+        const uint32_t n = m->polygon_count * m->poly_size;
+        uint16_t top = 0;
+        for (uint32_t k = 0; k < n; k++)
+            top = m->indices[k] > top ? m->indices[k] : top;
+        if (top < m->vertex_count)
+            return 0;
+    }
     for (uint32_t p = 0; p < m->polygon_count; p++) {
         if (m->poly_start && (m->poly_start[p + 1] < m->poly_start[p] + 3 ||
                               m->poly_start[p + 1] - m->poly_start[p] > SHADE_MAX_POLY_VERTS))

@@ -128,17 +128,27 @@ static void polygon_pass(frame *f)
 }
 
 /* Background into the pixel row and zero (nothing yet) into the depth row from x0 to x1: the
- * whole row once a frame, then after each row only the hull its spans touched. */
-static void clear_row(frame *f, const uint8_t bg[3], int32_t x0, int32_t x1)
+ * whole row once a frame, then after each row only the hull its spans touched. A background
+ * of one repeated byte is a memset; any other is filled a word at a time from a pattern of whole pixels (a word holds two RGB565 pixels,
+ * four grey ones; RGB888 repeats every three words), from the word boundary at or below x0
+ * (rows are 8-byte aligned and sized: see work.c). */
+static void clear_row(frame *f, const uint32_t pattern[3], int32_t x0, int32_t x1)
 {
     if (x0 >= x1)
         return;
     memset(f->zrow + x0, 0, sizeof(uint32_t) * (size_t)(x1 - x0));
-    uint8_t *row = f->row + (size_t)x0 * f->bpp;
-    const size_t total = (size_t)(x1 - x0) * f->bpp;
-    memcpy(row, bg, f->bpp);
-    for (size_t done = f->bpp; done < total; done *= 2)
-        memcpy(row + done, row, done < total - done ? done : total - done);
+    const uint32_t b0 = (uint32_t)x0 * f->bpp, b1 = (uint32_t)x1 * f->bpp;
+    uint32_t *w = (uint32_t *)(void *)f->row;
+    if (f->bg_byte >= 0) { /* one byte repeated (black, white, any grey): memset is fastest */
+        memset(f->row + b0, f->bg_byte, b1 - b0);
+    } else if (f->bpp != 3) {
+        const uint32_t p = pattern[0];
+        for (uint32_t i = b0 / 4; i < (b1 + 3) / 4; i++)
+            w[i] = p;
+    } else {
+        for (uint32_t i = b0 / 4, k = i % 3; i < (b1 + 3) / 4; i++, k = k == 2 ? 0 : k + 1)
+            w[i] = pattern[k];
+    }
     f->touch_lo = f->w;
     f->touch_hi = 0;
 }
@@ -170,6 +180,8 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     f.format = t->format;
     f.bpp = shade_format_bytes(t->format);
     f.nattr = shade__attrs_for(s->shading);
+    for (int k = 0; k < 3; k++)
+        f.chan_max[k] = (f.format == SHADE_RGB565 ? (k == 1 ? 63 : 31) : 255) * SHADE_ONE_Q16;
     /* Band half-widths per unit depth: tan * band / (W / 2), capped at 2^30 so that the
      * product with any depth fits in 64 bits. */
     const int64_t tx = s->camera.tan_half_x, ty = s->camera.tan_half_y, cap = INT64_C(1) << 30;
@@ -195,19 +207,26 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
         return SHADE_OK;
 
     shade__pool_init(&f, f.st.edges_needed);
-    uint8_t bg[3];
+    uint8_t bg[12];
     shade_pack_pixel(bg, f.format, s->background[0], s->background[1], s->background[2]);
+    for (unsigned k = f.bpp; k < sizeof bg; k++)
+        bg[k] = bg[k - f.bpp];
+    uint32_t pattern[3];
+    memcpy(pattern, bg, sizeof pattern);
+    f.bg_byte = bg[0];
+    for (unsigned k = 1; k < f.bpp; k++)
+        f.bg_byte = bg[k] == bg[0] ? f.bg_byte : -1;
     const shade_sink *sink = t->sink;
     if (sink->begin_frame && sink->begin_frame(sink->user, f.w, f.h, f.format))
         return SHADE_ERR_SINK;
-    clear_row(&f, bg, 0, f.w);
+    clear_row(&f, pattern, 0, f.w);
     for (int32_t y = 0; y < f.h; y++) {
         for (int32_t g = f.bucket_head[y]; g >= 0; g = shade__next_polygon(&f, (uint32_t)g))
             shade__activate(&f, (uint32_t)g, y);
         shade__draw_row(&f, y);
         if (sink->write_row(sink->user, (uint16_t)y, f.row, f.w))
             return SHADE_ERR_SINK;
-        clear_row(&f, bg, f.touch_lo, f.touch_hi);
+        clear_row(&f, pattern, f.touch_lo, f.touch_hi);
     }
     if (sink->end_frame && sink->end_frame(sink->user))
         return SHADE_ERR_SINK;

@@ -51,6 +51,29 @@ void shade__dda_init(dda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int
     }
 }
 
+/* The same edge in pixels (frame.h, pdda). With xa - 8 = 16 qa + ra, N = qa den + ra dy + dx off,
+ * so p = qa + floor((ra dy + dx off + den - 1) / den): 32 bits while off < 16. */
+void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
+{
+    const int32_t dx = xb - xa, dy = yb - ya, off = 16 * row + 8 - ya, den = 16 * dy;
+    const int32_t qa = shade_asr(xa - 8, 4), ra = (xa - 8) & 15;
+    int32_t q, r;
+    floor_div32(16 * dx, den, &q, &r);
+    d->step = q;
+    d->estep = (uint32_t)r;
+    d->den = (uint32_t)den;
+    if (off < 16) { /* ra dy < 2^22 and |dx off| < 2^23 for any coordinates on the guard band */
+        floor_div32(ra * dy + dx * off + den - 1, den, &q, &r);
+        d->p = qa + q;
+        d->e = (uint32_t)r;
+    } else {
+        int64_t q64, r64;
+        floor_div64((int64_t)ra * dy + (int64_t)dx * off + den - 1, den, &q64, &r64);
+        d->p = (int32_t)(qa + q64);
+        d->e = (uint32_t)r64;
+    }
+}
+
 static int64_t div_round_signed(int64_t n, int64_t d) /* d != 0 */
 {
     return d > 0 ? shade_div_round(n, d) : shade_div_round(-n, -d);
@@ -94,18 +117,18 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     t->short_left = den < 0; /* v1 lies left of the long edge v0 -> v2 */
     t->y_switch = (int16_t)first_row(v1->y_q4);
     t->x1 = v1->x_q4, t->y1 = v1->y_q4, t->x2 = v2->x_q4, t->y2 = v2->y_q4;
-    dda *lng = t->short_left ? &t->right : &t->left, *shrt = t->short_left ? &t->left : &t->right;
-    shade__dda_init(lng, v0->x_q4, v0->y_q4, v2->x_q4, v2->y_q4, row);
+    pdda *lng = t->short_left ? &t->right : &t->left, *shrt = t->short_left ? &t->left : &t->right;
+    shade__pdda_init(lng, v0->x_q4, v0->y_q4, v2->x_q4, v2->y_q4, row);
     if (row < t->y_switch)
-        shade__dda_init(shrt, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, row);
+        shade__pdda_init(shrt, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, row);
     else
-        shade__dda_init(shrt, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, row);
+        shade__pdda_init(shrt, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, row);
 
     /* The planes at the first pixel centre of this row. Offsets from v0 are below 2^19, the
      * gradients of anything on screen far below 2^40, so the products fit in 64 bits; values
      * and steps wrap modulo 2^32 like the stepping itself, which is exact for every value
      * that lies on the screen inside the triangle. */
-    t->first = dda_pixel(&t->left);
+    t->first = t->left.p;
     const int64_t ox = 16 * (int64_t)t->first + 8 - v0->x_q4, oy = 16 * (int64_t)row + 8 - v0->y_q4;
     int64_t gx, gy;
     uint8_t cut = 0;
@@ -123,7 +146,7 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     t->h.clamp = cut;
     for (unsigned k = 0; k < 3 && f->s->shading == SHADE_GOURAUD; k++)
         for (unsigned c = 0; c < na; c++)
-            t->h.clamp |= pv[k].a[c] < CLAMP_MARGIN || pv[k].a[c] > INTENSITY_MAX - CLAMP_MARGIN;
+            t->h.clamp |= pv[k].a[c] < CLAMP_MARGIN || pv[k].a[c] > f->chan_max[c] - CLAMP_MARGIN;
 }
 
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row)
@@ -135,7 +158,7 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
         const pvert *a = &pv[k], *b = &pv[k + 1 < n ? k + 1 : 0];
         if (f->s->shading == SHADE_GOURAUD)
             for (unsigned c = 0; c < 3; c++)
-                g->h.clamp |= a->a[c] < CLAMP_MARGIN || a->a[c] > INTENSITY_MAX - CLAMP_MARGIN;
+                g->h.clamp |= a->a[c] < CLAMP_MARGIN || a->a[c] > f->chan_max[c] - CLAMP_MARGIN;
         if (a->y_q4 == b->y_q4)
             continue;
         const pvert *top = a->y_q4 < b->y_q4 ? a : b, *bot = a->y_q4 < b->y_q4 ? b : a;

@@ -39,6 +39,17 @@ ALWAYS_INLINE void put_pixel(uint8_t *px, shade_format fmt, uint32_t r, uint32_t
     }
 }
 
+/* Gouraud's RGB565 pixel: the channels are already in the fields' units (frame.h), with half a
+ * step added, so each field is its channel's integer part. */
+ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
+{
+    uint16_t v = (uint16_t)((r >> 16) << 11 | (g >> 16) << 5 | b >> 16);
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    v = __builtin_bswap16(v);
+#endif
+    memcpy(px, &v, 2);
+}
+
 /* ---- the three span loops: each returns the pixels it covered first ----------------------- */
 
 /* Flat: one colour for the polygon, found at its set-up. */
@@ -79,7 +90,10 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
         if (!tested || z > old) {
             fresh += tested ? old == 0 : 1;
             zr[i] = z;
-            put_pixel(px + (unsigned)i * bpp, fmt, r, g, b);
+            if (fmt == SHADE_RGB565)
+                put_565(px + 2 * (unsigned)i, r, g, b);
+            else
+                put_pixel(px + (unsigned)i * bpp, fmt, r, g, b);
         }
         z += dz, r += dr, g += dg, b += db;
     }
@@ -153,15 +167,15 @@ ALWAYS_INLINE uint32_t phong_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t
     return fresh;
 }
 
-/* Keeps a stepped intensity inside [0, INTENSITY_MAX] at both ends of the span, so no pixel
- * between can leave it either (rounding can push an end a few units out). */
-static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n)
+/* Keeps a stepped intensity inside [0, max] at both ends of the span, so no pixel between can
+ * leave it either (rounding can push an end a few units out). */
+static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
 {
     const int64_t a0s = (int32_t)*a, end = a0s + (int64_t)(int32_t)*da * (n - 1);
-    if (a0s >= 0 && a0s <= INTENSITY_MAX && end >= 0 && end <= INTENSITY_MAX)
+    if (a0s >= 0 && a0s <= max && end >= 0 && end <= max)
         return;
-    const int64_t a0 = a0s < 0 ? 0 : a0s > INTENSITY_MAX ? INTENSITY_MAX : a0s;
-    const int64_t a1 = end < 0 ? 0 : end > INTENSITY_MAX ? INTENSITY_MAX : end;
+    const int64_t a0 = a0s < 0 ? 0 : a0s > max ? max : a0s;
+    const int64_t a1 = end < 0 ? 0 : end > max ? max : end;
     *a = (uint32_t)a0;
     *da = n > 1 ? (uint32_t)(int32_t)((a1 - a0) / (n - 1)) : 0; /* rare: only when an end strayed */
 }
@@ -186,7 +200,7 @@ ALWAYS_INLINE void fill(frame *f, const rec_head *h, int32_t x, int32_t n, uint3
         uint32_t d[3] = {da[0], da[1], da[2]};
         if (h->clamp)
             for (unsigned k = 0; k < 3; k++)
-                keep_in_range(&a[k], &d[k], n);
+                keep_in_range(&a[k], &d[k], n, f->chan_max[k]);
         fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], d[0], d[1], d[2], fmt, bpp, 0)
                           : gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], d[0], d[1], d[2], fmt, bpp, 1);
     } else {
@@ -202,8 +216,8 @@ ALWAYS_INLINE void tri_row(frame *f, tri_rec *t, int32_t y, unsigned na, shade_s
                            unsigned bpp)
 {
     if (y == t->y_switch) /* past the middle vertex: the short side goes on along v1 -> v2 */
-        shade__dda_init(t->short_left ? &t->left : &t->right, t->x1, t->y1, t->x2, t->y2, y);
-    const int32_t first = dda_pixel(&t->left), end = dda_pixel(&t->right);
+        shade__pdda_init(t->short_left ? &t->left : &t->right, t->x1, t->y1, t->x2, t->y2, y);
+    const int32_t first = t->left.p, end = t->right.p;
     /* the planes move with the first pixel: dx for each pixel it moved */
     const uint32_t moved = (uint32_t)(first - t->first);
     uint32_t *a = (uint32_t *)t->attr;
@@ -230,8 +244,8 @@ ALWAYS_INLINE void tri_row(frame *f, tri_rec *t, int32_t y, unsigned na, shade_s
         if (x0 < x1)
             fill(f, &t->h, x0, x1 - x0, zs, t->dzdx, v, gx, mode, fmt, bpp);
     }
-    dda_step(&t->left);
-    dda_step(&t->right);
+    pdda_step(&t->left);
+    pdda_step(&t->right);
 }
 
 /* ---- n-gons ----------------------------------------------------------------------------- */

@@ -97,7 +97,10 @@ static void test_point_light_local_viewer(void **state)
 }
 
 /* The three pixel formats carry the same frame: gray8 and RGB565 are RGB888 packed, each
- * checked against its formula written out here. */
+ * checked against its formula written out here. Gouraud's RGB565 is the exception: its spans
+ * step the channels in the fields' own units and round the intensity itself to the nearest
+ * field value (not the 8-bit value first), so it is checked against the float reference's
+ * unrounded intensities instead, and to be at most one field step from RGB888 packed. */
 static void test_formats_agree(void **state)
 {
     (void)state;
@@ -108,6 +111,10 @@ static void test_formats_agree(void **state)
         assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_RGB888, &full, NULL), SHADE_OK);
         assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_GRAY8, &g, NULL), SHADE_OK);
         assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_RGB565, &p, NULL), SHADE_OK);
+        ref_image ref;
+        assert_true(ref_render(&hs.scene, 320, 240, &ref));
+        unsigned checked = 0, nearest = 0, packed_differs = 0;
+        double worst = 0;
         for (size_t i = 0; i < 320u * 240u; i++) {
             const uint8_t *c = full.pixels + 3 * i;
             /* RGB565 written out from its definition: each channel rounded to nearest,
@@ -115,11 +122,37 @@ static void test_formats_agree(void **state)
              * most significant byte first (not from shade_pack_pixel, which it checks) */
             const unsigned r5 = (unsigned)floor(c[0] * 31 / 255.0 + 0.5), g6 = (unsigned)floor(c[1] * 63 / 255.0 + 0.5),
                            b5 = (unsigned)floor(c[2] * 31 / 255.0 + 0.5);
-            const unsigned word = r5 * 2048 + g6 * 32 + b5;
-            assert_int_equal(p.pixels[2 * i], word / 256);
-            assert_int_equal(p.pixels[2 * i + 1], word % 256);
+            const unsigned word = r5 * 2048 + g6 * 32 + b5, got = p.pixels[2 * i] * 256u + p.pixels[2 * i + 1];
             assert_int_equal(g.pixels[i], (c[0] * 77 + c[1] * 150 + c[2] * 29 + 128) >> 8);
+            if (m != SHADE_GOURAUD) {
+                assert_int_equal(got, word);
+                continue;
+            }
+            const unsigned field[3] = {got >> 11, (got >> 5) & 63u, got & 31u};
+            const unsigned want[3] = {r5, g6, b5}, max[3] = {31, 63, 31};
+            for (int k = 0; k < 3; k++) {
+                assert_true(field[k] + 1 >= want[k] && field[k] <= want[k] + 1);
+                packed_differs += field[k] != want[k];
+            }
+            if (!ref.covered[i] || ref.boundary[i])
+                continue;
+            for (int k = 0; k < 3; k++) {
+                const double exact = ref.value[3 * i + (size_t)k] * max[k] / 255.0, err = fabs(field[k] - exact);
+                worst = err > worst ? err : worst;
+                nearest += field[k] == (unsigned)floor(exact + 0.5);
+                checked++;
+            }
         }
+        if (m == SHADE_GOURAUD) {
+            print_message("gouraud RGB565: %u channels against the float intensities, %.3f%% rounded to the "
+                          "nearest field value, worst %.3f of a step; %u differ from RGB888 packed\n",
+                          checked, 100.0 * nearest / checked, worst, packed_differs);
+            /* half a step of rounding plus the fixed-point intensity's own error (1/255) */
+            assert_true(checked > 10000);
+            assert_true(worst <= 0.5 + 63 / 255.0);
+            assert_true(nearest > 0.99 * checked);
+        }
+        ref_free(&ref);
         image_free(&full);
         image_free(&g);
         image_free(&p);

@@ -43,17 +43,24 @@ static void test_dda_exact(void **state)
             continue;
         const int32_t start = trial % 3 == 0 ? r0 + (r1 - r0) / 2 : r0; /* also from mid-edge */
         dda d;
+        pdda pd;
         shade__dda_init(&d, x0, y0, x1, y1, start);
+        shade__pdda_init(&pd, x0, y0, x1, y1, start);
         for (int32_t r = start; r <= r1; r++, rows_checked++) {
             const int64_t num = (int64_t)x0 * dy + (int64_t)dx * (16 * r + 8 - y0); /* x * dy */
             assert_true(d.rem < d.dy);
             assert_true((int64_t)d.xq * dy + d.rem == num);
             const int64_t want = -floor_div(-(num - 8 * (int64_t)dy), 16 * (int64_t)dy); /* ceil */
             assert_int_equal(dda_pixel(&d), want);
+            /* the pixel form: p den + e = (x - 8) dy + den - 1 with den = 16 dy, e in [0, den) */
+            assert_int_equal(pd.p, want);
+            assert_true(pd.den == 16u * (uint32_t)dy && pd.e < pd.den);
+            assert_true((int64_t)pd.p * pd.den + pd.e == num - 8 * (int64_t)dy + 16 * (int64_t)dy - 1);
             dda_step(&d);
+            pdda_step(&pd);
         }
     }
-    print_message("dda: %ld rows, every crossing exact\n", rows_checked);
+    print_message("dda, pdda: %ld rows, every crossing and first pixel exact\n", rows_checked);
     assert_true(rows_checked > 100000);
 }
 
