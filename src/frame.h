@@ -137,7 +137,10 @@ typedef struct tri_rec {
  * even-odd rule, and each span gets its per-pixel steps from one reciprocal of its width. */
 typedef struct ngon_rec {
     rec_head h;
-    uint16_t edges;        /* first edge record */
+    uint16_t edges;        /* first edge record, in the order of their first rows */
+    uint8_t monotone;      /* y only falls, then only rises, around it (every convex polygon):
+                              each row crosses exactly two edges, the first two in the list once
+                              the finished ones are dropped, so the row needs no search or sort */
 } ngon_rec;
 
 /* attr[] holds nattr values at the crossing, then their steps per row. */

@@ -186,10 +186,27 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
             e->attr[c] = step_edge_start(top->a[c], bot->a[c], dy, off);
             e->attr[na + c] = step_edge_delta(top->a[c], bot->a[c], dy);
         }
-        e->h.next = head;
-        head = i;
+        uint16_t *link = &head; /* into the list by first row */
+        while (*link != NIL && ((const nedge_rec *)rec_at(f, *link))->y_first <= e->y_first)
+            link = &((nedge_rec *)rec_at(f, *link))->h.next;
+        e->h.next = *link;
+        *link = i;
         y_last = r1 > y_last ? r1 : y_last;
     }
+    /* Monotone when the sign of dy changes exactly twice going round (flat edges aside). */
+    unsigned turns = 0;
+    int first = 0, last = 0;
+    for (unsigned k = 0; k < n; k++) {
+        const int32_t ya = pv[k].y_q4, yb = pv[k + 1 < n ? k + 1 : 0].y_q4;
+        const int dir = yb > ya ? 1 : yb < ya ? -1 : 0;
+        if (dir == 0)
+            continue;
+        turns += last != 0 && dir != last;
+        first = first ? first : dir;
+        last = dir;
+    }
+    turns += first != last; /* and round from the last edge to the first */
+    g->monotone = turns <= 2;
     g->h.y_last = (int16_t)y_last;
     g->edges = head;
     return head;

@@ -16,13 +16,6 @@
 /* the attribute loops run 0, 3 or 6 times, known at compile time: unrolled */
 #define UNROLL _Pragma("GCC unroll 6")
 
-/* A span: n pixels from x, with the values at the first pixel centre and their steps. */
-typedef struct span {
-    int32_t x, n;
-    uint32_t z, dz;       /* q16_16 of z16 */
-    int32_t a[MAX_ATTRS], da[MAX_ATTRS];
-} span;
-
 /* ---- pixels -------------------------------------------------------------------------------- */
 
 /* A pixel from q8_16 channels that already carry half an output step, so >> rounds. */
@@ -251,50 +244,68 @@ ALWAYS_INLINE void tri_row(frame *f, tri_rec *t, int32_t y, unsigned na, shade_s
 /* ---- n-gons ----------------------------------------------------------------------------- */
 
 /* The span between two crossings of an n-gon: per-pixel steps from one reciprocal of its
- * width, I_p = I_a + (I_b - I_a) (x_p - x_a) / (x_b - x_a) stepped. */
-static void ngon_span(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
+ * width, I_p = I_a + (I_b - I_a) (x_p - x_a) / (x_b - x_a) stepped. Specialised like the
+ * triangle's row: na, mode and fmt are constants where it is inlined. */
+ALWAYS_INLINE void ngon_span_body(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r, unsigned na,
+                                  shade_shading mode)
 {
     int32_t x0 = dda_pixel(&l->x), x1 = dda_pixel(&r->x);
     x0 = x0 < 0 ? 0 : x0;
     x1 = x1 > f->w ? f->w : x1;
     if (x0 >= x1)
         return;
-    span sp;
-    sp.x = x0;
-    sp.n = x1 - x0;
     int64_t w_q16 = (int64_t)r->x_q16 - l->x_q16;
     int64_t off_q16 = (int64_t)x0 * SHADE_ONE_Q16 + SHADE_ONE_Q16 / 2 - l->x_q16;
     w_q16 = w_q16 < 0 ? 0 : w_q16;
     off_q16 = off_q16 < 0 ? 0 : off_q16 > w_q16 ? w_q16 : off_q16;
-    const unsigned na = f->nattr;
     const int64_t zl = l->z, zr = r->z;
+    uint32_t z, dz, a[MAX_ATTRS], da[MAX_ATTRS];
     if (w_q16 >= SHADE_ONE_Q16) {
         const int64_t recip = step_span_recip(w_q16);
-        const int64_t dz = shade_round_shift((zr - zl) * recip, 30); /* |dz| < 2^32 */
-        sp.dz = (uint32_t)dz;
-        sp.z = (uint32_t)(zl + shade_asr64(dz * off_q16, 16));
-        for (unsigned k = 0; k < na; k++) {
-            sp.da[k] = step_span_delta(l->attr[k], r->attr[k], recip);
-            sp.a[k] = step_span_start(l->attr[k], sp.da[k], off_q16);
+        const int64_t dz64 = shade_round_shift((zr - zl) * recip, 30); /* |dz| < 2^32 */
+        dz = (uint32_t)dz64;
+        z = (uint32_t)(zl + shade_asr64(dz64 * off_q16, 16));
+        UNROLL for (unsigned k = 0; k < na; k++) {
+            const int32_t d = step_span_delta(l->attr[k], r->attr[k], recip);
+            da[k] = (uint32_t)d;
+            a[k] = (uint32_t)step_span_start(l->attr[k], d, off_q16);
         }
     } else {
         /* narrower than a pixel: at most one pixel, at t = off / w along the span */
         const int64_t t_q16 = w_q16 > 0 ? (off_q16 * SHADE_ONE_Q16) / w_q16 : 0;
-        sp.dz = 0;
-        sp.z = (uint32_t)(zl + shade_asr64((zr - zl) * t_q16, 16));
-        for (unsigned k = 0; k < na; k++) {
-            sp.da[k] = 0;
-            sp.a[k] = (int32_t)(l->attr[k] + shade_asr64(((int64_t)r->attr[k] - l->attr[k]) * t_q16, 16));
+        dz = 0;
+        z = (uint32_t)(zl + shade_asr64((zr - zl) * t_q16, 16));
+        UNROLL for (unsigned k = 0; k < na; k++) {
+            da[k] = 0;
+            a[k] = (uint32_t)(l->attr[k] + shade_asr64(((int64_t)r->attr[k] - l->attr[k]) * t_q16, 16));
         }
     }
-    uint32_t a[MAX_ATTRS], da[MAX_ATTRS];
-    for (unsigned k = 0; k < na; k++)
-        a[k] = (uint32_t)sp.a[k], da[k] = (uint32_t)sp.da[k];
-    switch (f->format) { /* n-gons are the rare path: the format is looked up per span */
-    case SHADE_GRAY8: fill(f, &g->h, sp.x, sp.n, sp.z, sp.dz, a, da, f->s->shading, SHADE_GRAY8, 1); break;
-    case SHADE_RGB565: fill(f, &g->h, sp.x, sp.n, sp.z, sp.dz, a, da, f->s->shading, SHADE_RGB565, 2); break;
-    default: fill(f, &g->h, sp.x, sp.n, sp.z, sp.dz, a, da, f->s->shading, SHADE_RGB888, 3); break;
+    switch (f->format) { /* n-gons are the rarer path: the format is looked up per span */
+    case SHADE_GRAY8: fill(f, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_GRAY8, 1); break;
+    case SHADE_RGB565: fill(f, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB565, 2); break;
+    default: fill(f, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB888, 3); break;
     }
+}
+
+/* Out of line, one per mode: the n-gon rows call it from several places, and each inlined copy
+ * would repeat the mode's loops for every format (and, with GCC, the stack frame). */
+#define NOINLINE static __attribute__((noinline))
+NOINLINE void ngon_span_flat(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
+{
+    ngon_span_body(f, g, l, r, 0, SHADE_FLAT);
+}
+NOINLINE void ngon_span_gouraud(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
+{
+    ngon_span_body(f, g, l, r, 3, SHADE_GOURAUD);
+}
+NOINLINE void ngon_span_phong(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
+{
+    ngon_span_body(f, g, l, r, 6, SHADE_PHONG);
+}
+
+ALWAYS_INLINE void ngon_span(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r, shade_shading mode)
+{
+    (mode == SHADE_FLAT ? ngon_span_flat : mode == SHADE_GOURAUD ? ngon_span_gouraud : ngon_span_phong)(f, g, l, r);
 }
 
 /* Where a crossing sorts: its exact x, the floor and whether a fraction follows. */
@@ -303,8 +314,47 @@ static int64_t cross_key(const nedge_rec *e)
     return (int64_t)e->x.xq * 2 + (e->x.rem != 0);
 }
 
-static void ngon_row(frame *f, ngon_rec *g, int32_t y)
+/* The textbook's constant-step update down an edge: I' = I + dI. */
+ALWAYS_INLINE void edge_step(nedge_rec *e, unsigned na)
 {
+    dda_step(&e->x);
+    e->x_q16 = step_add(e->x_q16, e->dx_q16);
+    e->z += e->dz;
+    UNROLL for (unsigned k = 0; k < na; k++)
+        e->attr[k] = step_add(e->attr[k], e->attr[na + k]);
+}
+
+/* A monotone n-gon's row: its two crossings are the first two edges (setup.c), one span, and
+ * an edge that ends on this row leaves the list at once. */
+ALWAYS_INLINE int ngon_row_monotone(frame *f, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
+{
+    nedge_rec *a = g->edges == NIL ? NULL : rec_at(f, g->edges);
+    nedge_rec *b = a && a->h.next != NIL ? rec_at(f, a->h.next) : NULL;
+    if (!b || a->y_first > y || b->y_first > y)
+        return 0; /* cannot happen for a monotone polygon; the general row copes */
+    const int swap = cross_key(b) < cross_key(a);
+    ngon_span(f, g, swap ? b : a, swap ? a : b, mode);
+    edge_step(a, na);
+    edge_step(b, na);
+    uint16_t *link = &g->edges;
+    for (unsigned k = 0; k < 2 && *link != NIL; k++) {
+        rec_head *e = rec_at(f, *link);
+        if (e->y_last == y) {
+            const uint16_t done = *link;
+            *link = e->next;
+            e->next = f->free_rec; /* back to the pool */
+            f->free_rec = done;
+        } else {
+            link = &e->next;
+        }
+    }
+    return 1;
+}
+
+ALWAYS_INLINE void ngon_row(frame *f, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
+{
+    if (g->monotone && ngon_row_monotone(f, g, y, na, mode))
+        return;
     const nedge_rec *cross[CLIP_VERTS];
     unsigned nc = 0;
     for (uint16_t i = g->edges; i != NIL;) {
@@ -320,21 +370,19 @@ static void ngon_row(frame *f, ngon_rec *g, int32_t y)
         cross[k] = e;
     }
     for (unsigned k = 0; k + 1 < nc; k += 2) /* even-odd pairs */
-        ngon_span(f, g, cross[k], cross[k + 1]);
-    const unsigned na = f->nattr;
+        ngon_span(f, g, cross[k], cross[k + 1], mode);
     for (uint16_t i = g->edges; i != NIL;) {
         nedge_rec *e = rec_at(f, i);
         i = e->h.next;
-        if (e->y_first > y)
-            continue;
-        /* the textbook's constant-step update down the edge: I' = I + dI */
-        dda_step(&e->x);
-        e->x_q16 = step_add(e->x_q16, e->dx_q16);
-        e->z += e->dz;
-        for (unsigned k = 0; k < na; k++)
-            e->attr[k] = step_add(e->attr[k], e->attr[na + k]);
+        if (e->y_first <= y)
+            edge_step(e, na);
     }
 }
+
+/* One n-gon row function per mode, out of line for the same reason. */
+NOINLINE void ngon_row_flat(frame *f, ngon_rec *g, int32_t y) { ngon_row(f, g, y, 0, SHADE_FLAT); }
+NOINLINE void ngon_row_gouraud(frame *f, ngon_rec *g, int32_t y) { ngon_row(f, g, y, 3, SHADE_GOURAUD); }
+NOINLINE void ngon_row_phong(frame *f, ngon_rec *g, int32_t y) { ngon_row(f, g, y, 6, SHADE_PHONG); }
 
 /* ---- the row ---------------------------------------------------------------------------- */
 
@@ -347,7 +395,9 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
         if (h->kind == REC_TRI)
             tri_row(f, (tri_rec *)h, y, na, mode, fmt, bpp);
         else
-            ngon_row(f, (ngon_rec *)h, y);
+            (mode == SHADE_FLAT      ? ngon_row_flat
+             : mode == SHADE_GOURAUD ? ngon_row_gouraud
+                                     : ngon_row_phong)(f, (ngon_rec *)h, y);
         if (h->y_last == y)
             shade__retire_rec(f, prev, i);
         else

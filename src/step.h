@@ -27,10 +27,32 @@ static inline int32_t step_edge_start(int64_t a0, int64_t a1, int32_t dy_q4, int
     return (int32_t)(uint32_t)(a0 + shade_div_round((a1 - a0) * off_q4, dy_q4));
 }
 
-/* 2^30 / w for a span w_q16 >= 1 pixel wide (so the result is at most 2^30). */
+/* Leading zeros of w > 0. */
+static inline unsigned step_clz32(uint32_t w)
+{
+#if defined(__GNUC__)
+    return (unsigned)__builtin_clz(w);
+#else
+    unsigned n = 0;
+    for (; !(w & 0x80000000u); w <<= 1)
+        n++;
+    return n;
+#endif
+}
+
+/* 2^46 / w for a span w_q16 in [1, 2^15) pixels wide (so the result is at most 2^30), from
+ * below and within 2^-27 of it, without a 64-bit division (a library call on a Cortex-M):
+ * w normalised to wn in [2^31, 2^32), a 16-bit estimate of 2^63 / wn from one 32-bit
+ * division, then one Newton step R' = R (2 - wn R / 2^63), which squares the error. */
 static inline int64_t step_span_recip(int64_t w_q16)
 {
-    return (INT64_C(1) << 46) / w_q16;
+    const uint32_t w = (uint32_t)w_q16;
+    const unsigned s = step_clz32(w);                     /* 1..15 */
+    const uint32_t wn = w << s;
+    const uint32_t r0 = (0xFFFFFFFFu / ((wn >> 16) + 1u)) << 15; /* below 2^63 / wn by < 2^-14 */
+    const uint64_t e = (UINT64_C(1) << 63) - (uint64_t)wn * r0;   /* >= 0, below 2^49 */
+    const uint32_t r1 = r0 + (uint32_t)(((uint64_t)r0 * (uint32_t)(e >> 31)) >> 32);
+    return (int64_t)(r1 >> (17 - s)); /* 2^46 / w = (2^63 / wn) 2^(s - 17) */
 }
 
 /* Per-pixel step from a at the left edge to b at the right edge; |b - a| < 2^32. */
