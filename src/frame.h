@@ -24,6 +24,7 @@
 #define SCANSHADE_FRAME_H
 
 #include "lighting.h"
+#include "recip.h"
 #include "scanshade/render.h"
 
 #define MAX_ATTRS 6
@@ -163,6 +164,7 @@ typedef struct frame {
     int64_t guard_kx_q16, guard_ky_q16; /* cache band half-widths per unit of -z */
     int64_t clip_kx_q16, clip_ky_q16;   /* guard band half-widths per unit of -z */
     int64_t proj_x, proj_y;             /* 8 W 2^16 and 8 H 2^16: the projection's scales */
+    shade_recip r_tan_x, r_tan_y;       /* 1 / tan_half_x and 1 / tan_half_y (recip.h) */
     objstate *obj;
     vcache *vc;
     int32_t *bucket_head;  /* h + 1: first polygon whose top row this is, or -1 */

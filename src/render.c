@@ -193,6 +193,8 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     f.clip_ky_q16 = cy > cap ? cap : cy;
     f.proj_x = (int64_t)8 * f.w * SHADE_ONE_Q16;
     f.proj_y = (int64_t)8 * f.h * SHADE_ONE_Q16;
+    f.r_tan_x = recip_of((uint64_t)s->camera.tan_half_x);
+    f.r_tan_y = recip_of((uint64_t)s->camera.tan_half_y);
     shade__layout(&f, &d, work, work_bytes);
     f.st.edge_capacity = f.rec_capacity;
 

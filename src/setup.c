@@ -1,8 +1,9 @@
 /* setup.c - polygon set-up, once per polygon when its top row comes: a triangle's edges and
  * planes, an n-gon's edges, a flat polygon's colour. Every division the raster needs is here:
- * one per edge for its x step, and per attribute one per triangle gradient or per n-gon edge
- * step. */
+ * two 32-bit ones per triangle edge for its exact x step, and one reciprocal (recip.h) per
+ * triangle or n-gon edge that all its values' gradients or steps multiply by. */
 #include "frame.h"
+#include "recip.h"
 #include "step.h"
 
 /* floor(n / d) and the remainder in [0, d), for d > 0 */
@@ -74,11 +75,6 @@ void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, i
     }
 }
 
-static int64_t div_round_signed(int64_t n, int64_t d) /* d != 0 */
-{
-    return d > 0 ? shade_div_round(n, d) : shade_div_round(-n, -d);
-}
-
 /* Gradients past this (a sliver of almost no area) are cut to it, so that the products with
  * offsets below 2^19 stay in 64 bits; such a triangle covers next to no pixel centres. */
 #define GRAD_MAX (INT64_C(1) << 42)
@@ -90,13 +86,15 @@ static int64_t clamp_grad(int64_t g, uint8_t *cut)
 }
 
 /* The gradient of the plane through (0, 0, a0), (dx0, dy0, a1), (dx1, dy1, a2), per pixel:
- * d/dx and d/dy, each one division by twice the signed area. */
-static void plane(int64_t a0, int64_t a1, int64_t a2, const int32_t dx[2], const int32_t dy[2], int64_t den,
-                  int64_t *gx, int64_t *gy, uint8_t *cut)
+ * d/dx and d/dy, each a division by twice the signed area den, done as a multiplication by
+ * its reciprocal rd (recip.h; neg: den < 0). */
+static void plane(int64_t a0, int64_t a1, int64_t a2, const int32_t dx[2], const int32_t dy[2], shade_recip rd,
+                  int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
 {
     const int64_t d1 = a1 - a0, d2 = a2 - a0; /* each below 2^33, so the numerators below 2^56 */
-    *gx = clamp_grad(div_round_signed((d1 * dy[1] - d2 * dy[0]) * 16, den), cut);
-    *gy = clamp_grad(div_round_signed((d2 * dx[0] - d1 * dx[1]) * 16, den), cut);
+    const int64_t nx = (d1 * dy[1] - d2 * dy[0]) * 16, ny = (d2 * dx[0] - d1 * dx[1]) * 16;
+    *gx = clamp_grad(recip_div(neg ? -nx : nx, rd), cut);
+    *gy = clamp_grad(recip_div(neg ? -ny : ny, rd), cut);
 }
 
 /* Intensities within this of 0 or full scale may step past it (the plane's rounding over the
@@ -132,13 +130,15 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     const int64_t ox = 16 * (int64_t)t->first + 8 - v0->x_q4, oy = 16 * (int64_t)row + 8 - v0->y_q4;
     int64_t gx, gy;
     uint8_t cut = 0;
-    plane(v0->z, v1->z, v2->z, dx, dy, den, &gx, &gy, &cut);
+    const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
+    const int neg = den < 0;
+    plane(v0->z, v1->z, v2->z, dx, dy, rd, neg, &gx, &gy, &cut);
     t->dzdx = (uint32_t)gx;
     t->dzdy = (uint32_t)gy;
     t->z = (uint32_t)((int64_t)v0->z + shade_asr64(gx * ox + gy * oy, 4));
     const unsigned na = f->nattr;
     for (unsigned k = 0; k < na; k++) {
-        plane(v0->a[k], v1->a[k], v2->a[k], dx, dy, den, &gx, &gy, &cut);
+        plane(v0->a[k], v1->a[k], v2->a[k], dx, dy, rd, neg, &gx, &gy, &cut);
         t->attr[na + k] = (int32_t)(uint32_t)gx;
         t->attr[2 * na + k] = (int32_t)(uint32_t)gy;
         t->attr[k] = (int32_t)(uint32_t)((int64_t)v0->a[k] + shade_asr64(gx * ox + gy * oy, 4));
@@ -176,15 +176,16 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
         shade__dda_init(&e->x, top->x_q4, top->y_q4, bot->x_q4, bot->y_q4, r0);
         const int32_t dy = bot->y_q4 - top->y_q4, off = 16 * r0 + 8 - top->y_q4;
         const int64_t dxq = (int64_t)(bot->x_q4 - top->x_q4) * 4096; /* q28_4 to q16_16 */
-        e->dx_q16 = (int32_t)shade_div_round(dxq * 16, dy);
-        e->x_q16 = (int32_t)((int64_t)top->x_q4 * 4096 + shade_div_round(dxq * off, dy));
-        /* the textbook's dI = (I2 - I1) / (y2 - y1), one division per value (step.h) */
-        e->dz = (uint32_t)step_edge_delta(top->z, bot->z, dy);
-        e->z = (uint32_t)step_edge_start(top->z, bot->z, dy, off);
+        /* the textbook's dI = (I2 - I1) / (y2 - y1) for every value, by one reciprocal */
+        const shade_recip rdy = recip_of((uint64_t)dy);
+        e->dx_q16 = (int32_t)recip_div(dxq * 16, rdy);
+        e->x_q16 = (int32_t)((int64_t)top->x_q4 * 4096 + recip_div(dxq * off, rdy));
+        e->dz = (uint32_t)step_edge_delta(top->z, bot->z, rdy);
+        e->z = (uint32_t)step_edge_start(top->z, bot->z, rdy, off);
         const unsigned na = f->nattr;
         for (unsigned c = 0; c < na; c++) {
-            e->attr[c] = step_edge_start(top->a[c], bot->a[c], dy, off);
-            e->attr[na + c] = step_edge_delta(top->a[c], bot->a[c], dy);
+            e->attr[c] = step_edge_start(top->a[c], bot->a[c], rdy, off);
+            e->attr[na + c] = step_edge_delta(top->a[c], bot->a[c], rdy);
         }
         uint16_t *link = &head; /* into the list by first row */
         while (*link != NIL && ((const nedge_rec *)rec_at(f, *link))->y_first <= e->y_first)

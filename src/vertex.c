@@ -2,6 +2,7 @@
  * and lit (Gouraud) or given its eye-space unit normal (Phong), into the vertex cache. */
 #include "frame.h"
 #include "illum.h"
+#include "recip.h"
 
 /* Model point to eye space: e = (scale R) p + t with the scale folded into one q16_16 matrix
  * per frame. fold_transform() keeps its elements within +-256 (a rotation times the largest
@@ -27,8 +28,10 @@ static void fold_transform(objstate *o, const shade_transform *t)
     }
 }
 
-/* A rotation's rows are unit and at right angles to within the rounding of q16_16 (2^-14 is
- * several times what composing two rotations loses). */
+/* A rotation's rows are unit and at right angles to within 2^-12: q16_16 sines and cosines
+ * are good to about 2^-15, and composing the view with a model turned about two axes loses a
+ * few times that (the demo's torus: 2^-13.9). A unit normal turned by such a matrix is unit to
+ * within 2^-12, under four steps of its q2_14 form and 1/16 of an 8-bit intensity step. */
 static int is_rotation(const shade_mat3 *r)
 {
     for (int i = 0; i < 3; i++)
@@ -36,7 +39,7 @@ static int is_rotation(const shade_mat3 *r)
             const int64_t d = (int64_t)r->m[i][0] * r->m[j][0] + (int64_t)r->m[i][1] * r->m[j][1] +
                               (int64_t)r->m[i][2] * r->m[j][2]; /* q32_32 */
             const int64_t want = i == j ? INT64_C(1) << 32 : 0;
-            if (d - want > (INT64_C(1) << 18) || want - d > (INT64_C(1) << 18))
+            if (d - want > (INT64_C(1) << 20) || want - d > (INT64_C(1) << 20))
                 return 0;
         }
     return 1;
@@ -95,11 +98,14 @@ void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *
 {
     const shade_camera *c = &f->s->camera;
     const int64_t depth = -e[2];
-    /* |e| < 2^31 and the scales <= 2^31, so each numerator stays under 2^62 */
-    *x_q4 = clamp_screen(shade_div_round(f->proj_x * e[0], depth * c->tan_half_x));
-    *y_q4 = clamp_screen(-shade_div_round(f->proj_y * e[1], depth * c->tan_half_y));
+    /* |e| < 2^31 and the scales <= 2^31, so each numerator stays under 2^62. The divisions
+     * are multiplications by reciprocals (recip.h: a Cortex-M has no 64-bit divide), the
+     * depth's taken here once, tan's once a frame. */
+    const shade_recip rd = recip_of((uint64_t)depth);
+    *x_q4 = clamp_screen(recip_div(recip_div(f->proj_x * e[0], rd), f->r_tan_x));
+    *y_q4 = clamp_screen(-recip_div(recip_div(f->proj_y * e[1], rd), f->r_tan_y));
     /* near <= 2^24 so near * 2^32 fits; depth >= near keeps the quotient <= 2^32 */
-    const int64_t d = ((int64_t)c->near << 32) / depth;
+    const int64_t d = recip_div((int64_t)c->near << 32, rd);
     const int64_t lo = (int64_t)DEPTH_MIN << 16, hi = (int64_t)DEPTH_MAX << 16;
     *z = (uint32_t)(d < lo ? lo : d > hi ? hi : d);
 }

@@ -81,6 +81,8 @@ static void make_frame(frame *f, shade_scene *s, uint16_t w, uint16_t h, shade_s
     f->clip_ky_q16 = (int64_t)s->camera.tan_half_y * 2 * CLIP_PX / h;
     f->proj_x = (int64_t)8 * w * SHADE_ONE_Q16;
     f->proj_y = (int64_t)8 * h * SHADE_ONE_Q16;
+    f->r_tan_x = recip_of((uint64_t)s->camera.tan_half_x);
+    f->r_tan_y = recip_of((uint64_t)s->camera.tan_half_y);
 }
 
 /* The plane through three vertices, evaluated in doubles. */
@@ -150,9 +152,11 @@ static void test_triangle_setup(void **state)
                 worst = fmax(worst, fabs(got - want) / 65536.0);
             const double gx = plane_at(v, a, 16, 0) - plane_at(v, a, 0, 0);
             const double gy = plane_at(v, a, 0, 16) - plane_at(v, a, 0, 0);
+            /* the gradients come from a reciprocal of the area (recip.h): rounded to nearest to
+             * within a unit and 2^-29 of themselves */
             if (fabs(gx) < 1e9 && fabs(gy) < 1e9) {
-                assert_true(fabs((int32_t)t->attr[3 + a] - gx) <= 0.5 + 1e-6);
-                assert_true(fabs((int32_t)t->attr[6 + a] - gy) <= 0.5 + 1e-6);
+                assert_true(fabs((int32_t)t->attr[3 + a] - gx) <= 1.5 + fabs(gx) * 0x1p-29);
+                assert_true(fabs((int32_t)t->attr[6 + a] - gy) <= 1.5 + fabs(gy) * 0x1p-29);
             }
         }
     }

@@ -42,8 +42,9 @@ static void test_edge_drift(void **state)
             const int32_t dy = 16 * (rows - 1) + yoff + rand_in(1, 16); /* q28_4 edge height */
             const int32_t a0 = rand_in(quantities[q].lo, quantities[q].hi);
             const int32_t a1 = rand_in(quantities[q].lo, quantities[q].hi);
-            const int32_t d = step_edge_delta(a0, a1, dy);
-            int32_t v = step_edge_start(a0, a1, dy, yoff);
+            const shade_recip r = recip_of((uint64_t)dy);
+            const int32_t d = step_edge_delta(a0, a1, r);
+            int32_t v = step_edge_start(a0, a1, r, yoff);
             for (int32_t k = 0; k < rows; k++) {
                 const double y = yoff + 16.0 * k; /* equation (1): ratio of y */
                 const double direct = a0 + ((double)a1 - a0) * y / dy;
@@ -86,11 +87,32 @@ static void test_span_drift(void **state)
     }
 }
 
+/* Division by a reciprocal (recip.h) against the exact quotient rounded to nearest: within a
+ * unit plus 2^-29 of the quotient, for divisors of every size up to 2^62. */
+static void test_recip(void **state)
+{
+    (void)state;
+    unsigned long exact = 0, cases = 0;
+    for (int trial = 0; trial < 2000000; trial++) {
+        const unsigned db = 1 + (unsigned)(rnd() % 62), nb = 1 + (unsigned)(rnd() % 62);
+        const uint64_t d = (rnd() >> (64 - db)) | 1u;
+        const int64_t n = (int64_t)(rnd() >> (64 - nb)) * (rnd() & 1 ? -1 : 1); /* |n| < 2^62 */
+        const int64_t want = shade_div_round(n, (int64_t)d), got = recip_div(n, recip_of(d));
+        const double err = fabs((double)got - (double)want), q = fabs((double)want);
+        assert_true(err <= 1.0 + q * 0x1p-29);
+        exact += got == want;
+        cases++;
+    }
+    print_message("recip: %lu quotients, %.2f%% exactly rounded, the rest within 2^-29\n", cases,
+                  100.0 * (double)exact / (double)cases);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_edge_drift),
         cmocka_unit_test(test_span_drift),
+        cmocka_unit_test(test_recip),
     };
     return cmocka_run_group_tests_name("step", tests, NULL, NULL);
 }

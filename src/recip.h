@@ -1,0 +1,71 @@
+/* recip.h - division by multiplication, private to the renderer (and its tests).
+ *
+ * A Cortex-M has no 64-bit divide (the M0 not even a 32-bit one): every int64_t quotient is a
+ * library call of a hundred or more instructions. Set-up divides many values by the same
+ * divisor (a triangle's area, an edge's height, a vertex's depth), so it takes the divisor's
+ * reciprocal once, with one 32-bit division and a Newton step, and multiplies:
+ *
+ *     1/d = m / 2^sh,  m in [2^31, 2^32),  good to 2^-29 of itself (and never above it)
+ *     n/d = n m / 2^sh, rounded to nearest, for |n| < 2^63
+ *
+ * The quotient can then differ from the exactly rounded one by a unit in the last place now
+ * and then; nothing here needs more (edge x, which must be exact, steps by its own DDA).
+ */
+#ifndef SCANSHADE_RECIP_H
+#define SCANSHADE_RECIP_H
+
+#include <stdint.h>
+
+typedef struct shade_recip {
+    uint32_t m;  /* the reciprocal's mantissa, in (2^30, 2^32) */
+    unsigned sh; /* and its scale, in [32, 94]: 1/d = m / 2^sh */
+} shade_recip;
+
+/* Leading zeros of w > 0. */
+static inline unsigned recip_clz64(uint64_t w)
+{
+#if defined(__GNUC__)
+    return (unsigned)__builtin_clzll(w);
+#else
+    unsigned n = 0;
+    for (; !(w & (UINT64_C(1) << 63)); w <<= 1)
+        n++;
+    return n;
+#endif
+}
+
+/* 2^63 / dn for dn in [2^31, 2^32), from below, to within 2^-29: a 16-bit estimate from one
+ * 32-bit division, then R' = R (2 - dn R / 2^63), which squares its error. Below 2^32 even
+ * for dn = 2^31. */
+static inline uint32_t recip_mantissa(uint32_t dn)
+{
+    const uint32_t r0 = (0xFFFFFFFFu / ((dn >> 16) + 1u)) << 15; /* below 2^63 / dn by < 2^-14 */
+    const uint64_t e = (UINT64_C(1) << 63) - (uint64_t)dn * r0;  /* >= 0, below 2^49 */
+    return r0 + (uint32_t)(((uint64_t)r0 * (uint32_t)(e >> 31)) >> 32);
+}
+
+/* The reciprocal of d, 0 < d < 2^63. */
+static inline shade_recip recip_of(uint64_t d)
+{
+    const unsigned s = recip_clz64(d);
+    const uint64_t dn64 = d << s; /* [2^63, 2^64) */
+    uint32_t dn = (uint32_t)(dn64 >> 32);
+    dn += (dn64 & 0xFFFFFFFFu) != 0 && dn != 0xFFFFFFFFu; /* rounded up: d's top 32 bits */
+    /* 1/d = 2^s / dn64 = 2^s / (dn 2^32) = (2^63 / dn) / 2^(95 - s) */
+    const shade_recip r = {recip_mantissa(dn), 95 - s};
+    return r;
+}
+
+/* n / d rounded to nearest (halves away from zero, up to the last unit), |n| < 2^63, by the
+ * reciprocal r of d. */
+static inline int64_t recip_div(int64_t n, shade_recip r)
+{
+    const uint64_t a = n < 0 ? 0 - (uint64_t)n : (uint64_t)n;
+    /* a m = hi 2^32 + (lo mod 2^32), 95 bits, from two 32 x 32 -> 64-bit products */
+    const uint64_t lo = (uint64_t)(uint32_t)a * r.m, hi = (a >> 32) * r.m + (lo >> 32);
+    const unsigned k = r.sh - 32; /* the quotient is hi / 2^k, to within a unit */
+    const uint64_t q = k == 0 ? hi + ((uint32_t)lo >> 31) : (hi + (UINT64_C(1) << (k - 1))) >> k;
+    return n < 0 ? -(int64_t)q : (int64_t)q;
+}
+
+#endif
