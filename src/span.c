@@ -16,6 +16,14 @@
 /* the attribute loops run 0, 3 or 6 times, known at compile time: unrolled */
 #define UNROLL _Pragma("GCC unroll 6")
 
+/* What a row's spans add up, kept in the walker's locals rather than in the frame: every
+ * pixel store goes through a byte pointer, which could alias the frame's fields and would
+ * force them through memory span after span. */
+typedef struct rowacc {
+    int32_t lo, hi;                   /* the hull of the pixels written (frame.h, touch_lo) */
+    uint32_t spans, pixels, covered;  /* for the stats */
+} rowacc;
+
 /* ---- pixels -------------------------------------------------------------------------------- */
 
 /* A pixel from q8_16 channels that already carry half an output step, so >> rounds. */
@@ -175,38 +183,42 @@ static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
 
 /* One span of the scene's mode in format fmt: a[] and da[] hold the mode's values. A span
  * outside the hull of what this row has drawn so far takes its mode's untested loop. */
-ALWAYS_INLINE void fill(frame *f, const rec_head *h, int32_t x, int32_t n, uint32_t z, uint32_t dz, uint32_t *a,
-                        const uint32_t *da, shade_shading mode, shade_format fmt, unsigned bpp)
+ALWAYS_INLINE void fill(frame *f, rowacc *acc, const rec_head *h, int32_t x, int32_t n, uint32_t z, uint32_t dz,
+                        uint32_t *a, const uint32_t *da, shade_shading mode, shade_format fmt, unsigned bpp)
 {
     uint8_t *px = f->row + (size_t)x * bpp;
     uint32_t *zr = f->zrow + x;
-    const int fresh_row = x + n <= f->touch_lo || x >= f->touch_hi;
-    f->touch_lo = x < f->touch_lo ? x : f->touch_lo;
-    f->touch_hi = x + n > f->touch_hi ? x + n : f->touch_hi;
-    f->st.span_pixels += (uint32_t)n;
-    f->st.spans++;
+    const int fresh_row = x >= acc->hi || x + n <= acc->lo;
+    acc->lo = x < acc->lo ? x : acc->lo;
+    acc->hi = x + n > acc->hi ? x + n : acc->hi;
+    acc->pixels += (uint32_t)n;
+    acc->spans++;
     uint32_t fresh;
     if (mode == SHADE_FLAT) {
         fresh = fresh_row ? flat_loop(px, zr, n, z, dz, h->flat_rgb, fmt, bpp, 0)
                           : flat_loop(px, zr, n, z, dz, h->flat_rgb, fmt, bpp, 1);
     } else if (mode == SHADE_GOURAUD) {
-        uint32_t d[3] = {da[0], da[1], da[2]};
-        if (h->clamp)
-            for (unsigned k = 0; k < 3; k++)
+        uint32_t d[3];
+        if (h->clamp) {
+            for (unsigned k = 0; k < 3; k++) {
+                d[k] = da[k];
                 keep_in_range(&a[k], &d[k], n, f->chan_max[k]);
-        fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], d[0], d[1], d[2], fmt, bpp, 0)
-                          : gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], d[0], d[1], d[2], fmt, bpp, 1);
+            }
+            da = d;
+        }
+        fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 0)
+                          : gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 1);
     } else {
         fresh = phong_loop(px, zr, n, z, dz, a, da, &f->obj[h->object], fmt, bpp); /* the test costs little here */
     }
-    f->st.pixels_covered += fresh;
+    acc->covered += fresh;
 }
 
 /* ---- triangles -------------------------------------------------------------------------- */
 
 /* One row of a triangle with na attributes: the span between its edges, then a step down. */
-ALWAYS_INLINE void tri_row(frame *f, tri_rec *t, int32_t y, unsigned na, shade_shading mode, shade_format fmt,
-                           unsigned bpp)
+ALWAYS_INLINE void tri_row(frame *f, rowacc *acc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
+                           shade_format fmt, unsigned bpp)
 {
     if (y == t->y_switch) /* past the middle vertex: the short side goes on along v1 -> v2 */
         shade__pdda_init(t->short_left ? &t->left : &t->right, t->x1, t->y1, t->x2, t->y2, y);
@@ -235,7 +247,7 @@ ALWAYS_INLINE void tri_row(frame *f, tri_rec *t, int32_t y, unsigned na, shade_s
             x0 = 0;
         }
         if (x0 < x1)
-            fill(f, &t->h, x0, x1 - x0, zs, t->dzdx, v, gx, mode, fmt, bpp);
+            fill(f, acc, &t->h, x0, x1 - x0, zs, t->dzdx, v, gx, mode, fmt, bpp);
     }
     pdda_step(&t->left);
     pdda_step(&t->right);
@@ -246,7 +258,7 @@ ALWAYS_INLINE void tri_row(frame *f, tri_rec *t, int32_t y, unsigned na, shade_s
 /* The span between two crossings of an n-gon: per-pixel steps from one reciprocal of its
  * width, I_p = I_a + (I_b - I_a) (x_p - x_a) / (x_b - x_a) stepped. Specialised like the
  * triangle's row: na, mode and fmt are constants where it is inlined. */
-ALWAYS_INLINE void ngon_span_body(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r, unsigned na,
+ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r, unsigned na,
                                   shade_shading mode)
 {
     int32_t x0 = dda_pixel(&l->x), x1 = dda_pixel(&r->x);
@@ -281,31 +293,32 @@ ALWAYS_INLINE void ngon_span_body(frame *f, const ngon_rec *g, const nedge_rec *
         }
     }
     switch (f->format) { /* n-gons are the rarer path: the format is looked up per span */
-    case SHADE_GRAY8: fill(f, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_GRAY8, 1); break;
-    case SHADE_RGB565: fill(f, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB565, 2); break;
-    default: fill(f, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB888, 3); break;
+    case SHADE_GRAY8: fill(f, acc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_GRAY8, 1); break;
+    case SHADE_RGB565: fill(f, acc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB565, 2); break;
+    default: fill(f, acc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB888, 3); break;
     }
 }
 
 /* Out of line, one per mode: the n-gon rows call it from several places, and each inlined copy
  * would repeat the mode's loops for every format (and, with GCC, the stack frame). */
 #define NOINLINE static __attribute__((noinline))
-NOINLINE void ngon_span_flat(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
+NOINLINE void ngon_span_flat(frame *f, rowacc *acc, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
 {
-    ngon_span_body(f, g, l, r, 0, SHADE_FLAT);
+    ngon_span_body(f, acc, g, l, r, 0, SHADE_FLAT);
 }
-NOINLINE void ngon_span_gouraud(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
+NOINLINE void ngon_span_gouraud(frame *f, rowacc *acc, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
 {
-    ngon_span_body(f, g, l, r, 3, SHADE_GOURAUD);
+    ngon_span_body(f, acc, g, l, r, 3, SHADE_GOURAUD);
 }
-NOINLINE void ngon_span_phong(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
+NOINLINE void ngon_span_phong(frame *f, rowacc *acc, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r)
 {
-    ngon_span_body(f, g, l, r, 6, SHADE_PHONG);
+    ngon_span_body(f, acc, g, l, r, 6, SHADE_PHONG);
 }
 
-ALWAYS_INLINE void ngon_span(frame *f, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r, shade_shading mode)
+ALWAYS_INLINE void ngon_span(frame *f, rowacc *acc, const ngon_rec *g, const nedge_rec *l, const nedge_rec *r,
+                             shade_shading mode)
 {
-    (mode == SHADE_FLAT ? ngon_span_flat : mode == SHADE_GOURAUD ? ngon_span_gouraud : ngon_span_phong)(f, g, l, r);
+    (mode == SHADE_FLAT ? ngon_span_flat : mode == SHADE_GOURAUD ? ngon_span_gouraud : ngon_span_phong)(f, acc, g, l, r);
 }
 
 /* Where a crossing sorts: its exact x, the floor and whether a fraction follows. */
@@ -326,14 +339,14 @@ ALWAYS_INLINE void edge_step(nedge_rec *e, unsigned na)
 
 /* A monotone n-gon's row: its two crossings are the first two edges (setup.c), one span, and
  * an edge that ends on this row leaves the list at once. */
-ALWAYS_INLINE int ngon_row_monotone(frame *f, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
+ALWAYS_INLINE int ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
 {
     nedge_rec *a = g->edges == NIL ? NULL : rec_at(f, g->edges);
     nedge_rec *b = a && a->h.next != NIL ? rec_at(f, a->h.next) : NULL;
     if (!b || a->y_first > y || b->y_first > y)
         return 0; /* cannot happen for a monotone polygon; the general row copes */
     const int swap = cross_key(b) < cross_key(a);
-    ngon_span(f, g, swap ? b : a, swap ? a : b, mode);
+    ngon_span(f, acc, g, swap ? b : a, swap ? a : b, mode);
     edge_step(a, na);
     edge_step(b, na);
     uint16_t *link = &g->edges;
@@ -351,9 +364,9 @@ ALWAYS_INLINE int ngon_row_monotone(frame *f, ngon_rec *g, int32_t y, unsigned n
     return 1;
 }
 
-ALWAYS_INLINE void ngon_row(frame *f, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
+ALWAYS_INLINE void ngon_row(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
 {
-    if (g->monotone && ngon_row_monotone(f, g, y, na, mode))
+    if (g->monotone && ngon_row_monotone(f, acc, g, y, na, mode))
         return;
     const nedge_rec *cross[CLIP_VERTS];
     unsigned nc = 0;
@@ -370,7 +383,7 @@ ALWAYS_INLINE void ngon_row(frame *f, ngon_rec *g, int32_t y, unsigned na, shade
         cross[k] = e;
     }
     for (unsigned k = 0; k + 1 < nc; k += 2) /* even-odd pairs */
-        ngon_span(f, g, cross[k], cross[k + 1], mode);
+        ngon_span(f, acc, g, cross[k], cross[k + 1], mode);
     for (uint16_t i = g->edges; i != NIL;) {
         nedge_rec *e = rec_at(f, i);
         i = e->h.next;
@@ -380,30 +393,36 @@ ALWAYS_INLINE void ngon_row(frame *f, ngon_rec *g, int32_t y, unsigned na, shade
 }
 
 /* One n-gon row function per mode, out of line for the same reason. */
-NOINLINE void ngon_row_flat(frame *f, ngon_rec *g, int32_t y) { ngon_row(f, g, y, 0, SHADE_FLAT); }
-NOINLINE void ngon_row_gouraud(frame *f, ngon_rec *g, int32_t y) { ngon_row(f, g, y, 3, SHADE_GOURAUD); }
-NOINLINE void ngon_row_phong(frame *f, ngon_rec *g, int32_t y) { ngon_row(f, g, y, 6, SHADE_PHONG); }
+NOINLINE void ngon_row_flat(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row(f, acc, g, y, 0, SHADE_FLAT); }
+NOINLINE void ngon_row_gouraud(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row(f, acc, g, y, 3, SHADE_GOURAUD); }
+NOINLINE void ngon_row_phong(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row(f, acc, g, y, 6, SHADE_PHONG); }
 
 /* ---- the row ---------------------------------------------------------------------------- */
 
 ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, shade_format fmt, unsigned bpp)
 {
+    rowacc acc = {f->touch_lo, f->touch_hi, 0, 0, 0};
     uint16_t prev = NIL;
     for (uint16_t i = f->head_rec; i != NIL;) {
         rec_head *h = rec_at(f, i);
         const uint16_t next = h->next;
         if (h->kind == REC_TRI)
-            tri_row(f, (tri_rec *)h, y, na, mode, fmt, bpp);
+            tri_row(f, &acc, (tri_rec *)h, y, na, mode, fmt, bpp);
         else
             (mode == SHADE_FLAT      ? ngon_row_flat
              : mode == SHADE_GOURAUD ? ngon_row_gouraud
-                                     : ngon_row_phong)(f, (ngon_rec *)h, y);
+                                     : ngon_row_phong)(f, &acc, (ngon_rec *)h, y);
         if (h->y_last == y)
             shade__retire_rec(f, prev, i);
         else
             prev = i;
         i = next;
     }
+    f->touch_lo = acc.lo;
+    f->touch_hi = acc.hi;
+    f->st.spans += acc.spans;
+    f->st.span_pixels += acc.pixels;
+    f->st.pixels_covered += acc.covered;
 }
 
 /* One walker per mode and format, so that every span loop is specialised and inlined. */
