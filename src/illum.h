@@ -21,6 +21,22 @@ static inline uint32_t pow_q15(uint32_t x, uint32_t n)
     return r;
 }
 
+/* 1 / |n| in q16_16 from |n|^2 in q2_30. An interpolated normal is nearly unit (halfway
+ * between unit vertex normals 20 degrees apart |n|^2 = 0.97), so there the series
+ * 1 + e/2 + 3e^2/8 for |n|^2 = 1 - e, within 2^-14.5 for e < 1/32 (the table's
+ * 2^-15 nearly), costs two products instead of a table and a Newton step; farther from unit the
+ * full reciprocal root. */
+static inline uint32_t rsqrt_near_unit_q16(uint32_t len2_q30)
+{
+    const int32_t t = (int32_t)((1u << 30) - len2_q30); /* e in q2_30 */
+    if (t > -(1 << 22) && t < (1 << 25)) {
+        const int32_t u = t / 1024;                          /* e, q20: |u| < 2^15 */
+        const uint32_t sq = (uint32_t)(u * u) >> 2;          /* e^2 in q38, < 2^30 */
+        return (uint32_t)(65536 + t / 32768) + ((3u * sq) >> 25); /* 1 + e/2 + 3 e^2 / 8 */
+    }
+    return shade_rsqrt_q28(len2_q30 >> 2);
+}
+
 /* What the fast path reads per pixel, copied into locals once per span: through the row's
  * byte and depth stores the compiler must otherwise assume they change and reload them. */
 typedef struct fast_lights {
@@ -58,7 +74,7 @@ ILLUM_INLINE void phong_fast(const fast_lights *fl, unsigned count, int spec, in
                               uint32_t rgb[3])
 {
     const uint32_t len2 = (uint32_t)(nx * nx) + (uint32_t)(ny * ny) + (uint32_t)(nz * nz); /* q2_30 */
-    const int64_t k = shade_rsqrt_q28(len2 >> 2); /* 1 / |n|, q16_16 */
+    const int64_t k = rsqrt_near_unit_q16(len2); /* 1 / |n|, q16_16 */
     int32_t c0 = fl->ambient[0], c1 = fl->ambient[1], c2 = fl->ambient[2];
     for (unsigned i = 0; i < count; i++) {
         const int32_t *d = fl->dir[i];
@@ -82,9 +98,11 @@ ILLUM_INLINE void phong_fast(const fast_lights *fl, unsigned count, int spec, in
             }
         }
     }
-    rgb[0] = (uint32_t)(c0 < 0 ? 0 : c0 > INTENSITY_MAX ? INTENSITY_MAX : c0) + 32768u;
-    rgb[1] = (uint32_t)(c1 < 0 ? 0 : c1 > INTENSITY_MAX ? INTENSITY_MAX : c1) + 32768u;
-    rgb[2] = (uint32_t)(c2 < 0 ? 0 : c2 > INTENSITY_MAX ? INTENSITY_MAX : c2) + 32768u;
+    /* every term is >= 0 (light.c keeps the coefficients so, and a term is added only where
+     * N.L or R.V is positive), so only the top needs a clamp */
+    rgb[0] = (uint32_t)(c0 > INTENSITY_MAX ? INTENSITY_MAX : c0) + 32768u;
+    rgb[1] = (uint32_t)(c1 > INTENSITY_MAX ? INTENSITY_MAX : c1) + 32768u;
+    rgb[2] = (uint32_t)(c2 > INTENSITY_MAX ? INTENSITY_MAX : c2) + 32768u;
 }
 
 #endif

@@ -126,22 +126,33 @@ ALWAYS_INLINE uint32_t phong_fast_loop(uint8_t *px, uint32_t *zr, int32_t n, uin
 /* Phong: the normal steps like Gouraud's intensity, is renormalised, and lit, per pixel. The
  * eye position steps along too only when a point light or a local viewer needs it, and then
  * the general illumination model runs. */
+/* The fast path's lights in the walker's locals, loaded when the object changes (once a row
+ * for one object) rather than every span. */
+typedef struct light_cache {
+    int object; /* whose lights fl holds, or -1 */
+    int spec;   /* any of them has a specular term */
+    fast_lights fl;
+} light_cache;
+
 ALWAYS_INLINE uint32_t phong_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz, const uint32_t a[6],
-                                  const uint32_t da[6], const objstate *o, shade_format fmt, unsigned bpp)
+                                  const uint32_t da[6], const objstate *o, int object, light_cache *lc,
+                                  shade_format fmt, unsigned bpp)
 {
     uint32_t fresh = 0, ax = a[0], ay = a[1], az = a[2];
     const uint32_t dx = da[0], dy = da[1], dzn = da[2];
     const uint32_t *end = zr + n;
     if (o->phong_fast) {
-        fast_lights fl;
-        fast_lights_load(&fl, o);
-        int spec = 0;
-        for (unsigned i = 0; i < fl.count; i++)
-            spec |= fl.has_specular[i];
+        if (lc->object != object) {
+            fast_lights_load(&lc->fl, o);
+            lc->spec = 0;
+            for (unsigned i = 0; i < lc->fl.count; i++)
+                lc->spec |= lc->fl.has_specular[i];
+            lc->object = object;
+        }
         /* one light without a specular term is the common case: its own loop, unrolled */
-        if (fl.count == 1 && !spec)
-            return phong_fast_loop(px, zr, n, z, dz, a, da, &fl, 1, 0, fmt, bpp, 1);
-        return phong_fast_loop(px, zr, n, z, dz, a, da, &fl, fl.count, 1, fmt, bpp, 1);
+        if (lc->fl.count == 1 && !lc->spec)
+            return phong_fast_loop(px, zr, n, z, dz, a, da, &lc->fl, 1, 0, fmt, bpp, 1);
+        return phong_fast_loop(px, zr, n, z, dz, a, da, &lc->fl, lc->fl.count, 1, fmt, bpp, 1);
     }
     uint32_t px3 = a[3], py3 = a[4], pz3 = a[5];
     const uint32_t dpx = da[3], dpy = da[4], dpz = da[5];
@@ -183,7 +194,7 @@ static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
 
 /* One span of the scene's mode in format fmt: a[] and da[] hold the mode's values. A span
  * outside the hull of what this row has drawn so far takes its mode's untested loop. */
-ALWAYS_INLINE void fill(frame *f, rowacc *acc, const rec_head *h, int32_t x, int32_t n, uint32_t z, uint32_t dz,
+ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n, uint32_t z, uint32_t dz,
                         uint32_t *a, const uint32_t *da, shade_shading mode, shade_format fmt, unsigned bpp)
 {
     uint8_t *px = f->row + (size_t)x * bpp;
@@ -209,7 +220,7 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, const rec_head *h, int32_t x, int
         fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 0)
                           : gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 1);
     } else {
-        fresh = phong_loop(px, zr, n, z, dz, a, da, &f->obj[h->object], fmt, bpp); /* the test costs little here */
+        fresh = phong_loop(px, zr, n, z, dz, a, da, &f->obj[h->object], h->object, lc, fmt, bpp); /* the test costs little here */
     }
     acc->covered += fresh;
 }
@@ -217,7 +228,7 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, const rec_head *h, int32_t x, int
 /* ---- triangles -------------------------------------------------------------------------- */
 
 /* One row of a triangle with na attributes: the span between its edges, then a step down. */
-ALWAYS_INLINE void tri_row(frame *f, rowacc *acc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
+ALWAYS_INLINE void tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
                            shade_format fmt, unsigned bpp)
 {
     if (y == t->y_switch) /* past the middle vertex: the short side goes on along v1 -> v2 */
@@ -247,7 +258,7 @@ ALWAYS_INLINE void tri_row(frame *f, rowacc *acc, tri_rec *t, int32_t y, unsigne
             x0 = 0;
         }
         if (x0 < x1)
-            fill(f, acc, &t->h, x0, x1 - x0, zs, t->dzdx, v, gx, mode, fmt, bpp);
+            fill(f, acc, lc, &t->h, x0, x1 - x0, zs, t->dzdx, v, gx, mode, fmt, bpp);
     }
     pdda_step(&t->left);
     pdda_step(&t->right);
@@ -292,10 +303,12 @@ ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, cons
             a[k] = (uint32_t)(l->attr[k] + shade_asr64(((int64_t)r->attr[k] - l->attr[k]) * t_q16, 16));
         }
     }
+    light_cache lc;
+    lc.object = -1;
     switch (f->format) { /* n-gons are the rarer path: the format is looked up per span */
-    case SHADE_GRAY8: fill(f, acc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_GRAY8, 1); break;
-    case SHADE_RGB565: fill(f, acc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB565, 2); break;
-    default: fill(f, acc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB888, 3); break;
+    case SHADE_GRAY8: fill(f, acc, &lc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_GRAY8, 1); break;
+    case SHADE_RGB565: fill(f, acc, &lc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB565, 2); break;
+    default: fill(f, acc, &lc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB888, 3); break;
     }
 }
 
@@ -402,12 +415,14 @@ NOINLINE void ngon_row_phong(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ng
 ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, shade_format fmt, unsigned bpp)
 {
     rowacc acc = {f->touch_lo, f->touch_hi, 0, 0, 0};
+    light_cache lc;
+    lc.object = -1;
     uint16_t prev = NIL;
     for (uint16_t i = f->head_rec; i != NIL;) {
         rec_head *h = rec_at(f, i);
         const uint16_t next = h->next;
         if (h->kind == REC_TRI)
-            tri_row(f, &acc, (tri_rec *)h, y, na, mode, fmt, bpp);
+            tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp);
         else
             (mode == SHADE_FLAT      ? ngon_row_flat
              : mode == SHADE_GOURAUD ? ngon_row_gouraud
