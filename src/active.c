@@ -32,6 +32,8 @@ static int left_of(const tri_rec *a, const tri_rec *b)
     return sl * r->den < sr * l->den;
 }
 
+#define SORT_STEPS 24
+
 void shade__activate(frame *f, uint32_t g, int32_t row)
 {
     uint8_t oi = 0;
@@ -67,15 +69,24 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     /* Triangles in the order of their first pixel on this row, so that the spans of a closed
      * mesh, which abut, come left to right and each lands beyond what the row has drawn: such a
      * span needs no depth test (span.c). The order is kept only where the list stays sorted on
-     * its own, which it does while triangles do not cross; any order draws the same pixels. */
-    uint16_t prev = NIL;
-    for (uint16_t k = f->head_rec; k != NIL;) {
+     * its own, which it does while triangles do not cross; any order draws the same pixels.
+     * Neighbours in a mesh tend to be neighbours in its bucket, so the search starts from the
+     * row's last insertion when that lies to the left, and gives up after SORT_STEPS records
+     * (a big mesh's long list would cost more to search than its small spans save). */
+    uint16_t prev = NIL, k = f->head_rec;
+    if (f->last_insert != NIL) {
+        const rec_head *o = rec_at(f, f->last_insert);
+        if (o->kind == REC_TRI && !left_of((const tri_rec *)h, (const tri_rec *)o))
+            prev = f->last_insert, k = o->next;
+    }
+    for (unsigned steps = 0; k != NIL && steps < SORT_STEPS; steps++) {
         const rec_head *o = rec_at(f, k);
         if (o->kind == REC_TRI && left_of((const tri_rec *)h, (const tri_rec *)o))
             break;
         prev = k;
         k = o->next;
     }
+    f->last_insert = i;
     if (prev == NIL) {
         h->next = f->head_rec;
         f->head_rec = i;

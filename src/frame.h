@@ -182,6 +182,7 @@ typedef struct frame {
     size_t rec_stride;
     uint32_t rec_capacity;
     uint16_t free_rec, head_rec;
+    uint16_t last_insert;  /* the triangle this row's activations put in last, or NIL */
     shade_stats st;
 } frame;
 

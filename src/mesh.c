@@ -10,24 +10,24 @@ uint32_t shade_mesh_check(const shade_mesh *m)
         return UINT32_MAX;
     if (m->poly_start && m->poly_start[0] != 0)
         return UINT32_MAX;
-    if (!m->poly_start) { /* one size: every index in one pass, the first bad polygon found after */
-        const uint32_t n = m->polygon_count * m->poly_size;
-        uint16_t top = 0;
-        for (uint32_t k = 0; k < n; k++)
-            top = m->indices[k] > top ? m->indices[k] : top;
-        if (top < m->vertex_count)
-            return 0;
-    }
-    for (uint32_t p = 0; p < m->polygon_count; p++) {
-        if (m->poly_start && (m->poly_start[p + 1] < m->poly_start[p] + 3 ||
-                              m->poly_start[p + 1] - m->poly_start[p] > SHADE_MAX_POLY_VERTS))
+    for (uint32_t p = 0; m->poly_start && p < m->polygon_count; p++)
+        if (m->poly_start[p + 1] < m->poly_start[p] + 3 || m->poly_start[p + 1] - m->poly_start[p] > SHADE_MAX_POLY_VERTS)
             return p + 1;
+    /* The polygons' indices lie one after another from 0: every one in one pass (run every
+     * frame, so kept to a load and a compare each), and the first bad polygon found after. */
+    const uint32_t total = m->poly_start ? m->poly_start[m->polygon_count] : m->polygon_count * m->poly_size;
+    uint16_t top = 0;
+    for (uint32_t k = 0; k < total; k++)
+        top = m->indices[k] > top ? m->indices[k] : top;
+    if (top < m->vertex_count)
+        return 0;
+    for (uint32_t p = 0; p < m->polygon_count; p++) {
         const uint32_t first = shade_mesh_poly_first(m, p), n = shade_mesh_poly_count(m, p);
         for (uint32_t k = 0; k < n; k++)
             if (m->indices[first + k] >= m->vertex_count)
                 return p + 1;
     }
-    return 0;
+    return 0; /* cannot happen: some polygon holds the index past the end */
 }
 
 int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out)

@@ -223,6 +223,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
         return SHADE_ERR_SINK;
     clear_row(&f, pattern, 0, f.w);
     for (int32_t y = 0; y < f.h; y++) {
+        f.last_insert = NIL;
         for (int32_t g = f.bucket_head[y]; g >= 0; g = shade__next_polygon(&f, (uint32_t)g))
             shade__activate(&f, (uint32_t)g, y);
         shade__draw_row(&f, y);

@@ -283,9 +283,23 @@ static void test_work_area_and_errors(void **state)
     assert_int_equal(shade_render(&hs.scene, &zero, work, fixed, &st), SHADE_ERR_ARGS);
     const shade_target badfmt = {W, H, (shade_format)9, &sink};
     assert_int_equal(shade_render(&hs.scene, &badfmt, work, fixed, &st), SHADE_ERR_ARGS);
-    /* an index out of range is refused before anything is drawn */
+    /* an index out of range is refused before anything is drawn: the first polygon's, and the
+     * last polygon's (the polygon pass checks them as it goes, before the sink hears of the
+     * frame) */
+    checker m = {0, 0, 0, 0, -1};
+    const shade_sink ms = {&m, ck_begin, ck_row, ck_end};
+    const shade_target mt = {W, H, SHADE_RGB565, &ms};
+    const uint32_t last = 3 * hs.meshes[0].mesh.polygon_count - 1;
+    const uint16_t keep = hs.meshes[0].indices[last];
+    hs.meshes[0].indices[last] = 60000;
+    assert_int_equal(shade_render(&hs.scene, &mt, work, shade_work_size(&d), &st), SHADE_ERR_MESH);
+    hs.meshes[0].indices[last] = (uint16_t)hs.meshes[0].mesh.vertex_count;
+    assert_int_equal(shade_render(&hs.scene, &mt, work, shade_work_size(&d), &st), SHADE_ERR_MESH);
+    hs.meshes[0].indices[last] = keep;
     hs.meshes[0].indices[17] = 60000;
-    assert_int_equal(shade_render(&hs.scene, &t, work, shade_work_size(&d), &st), SHADE_ERR_MESH);
+    assert_int_equal(shade_render(&hs.scene, &mt, work, shade_work_size(&d), &st), SHADE_ERR_MESH);
+    assert_int_equal(m.begun, 0);
+    assert_int_equal(m.rows, 0);
     assert_string_equal(shade_status_text(SHADE_ERR_MESH), "invalid mesh (bad polygon size or index out of range)");
     free(work);
     scene_free(&hs);
