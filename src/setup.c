@@ -79,16 +79,19 @@ void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, i
  * offsets below 2^19 stay in 64 bits; such a triangle covers next to no pixel centres. */
 #define GRAD_MAX (INT64_C(1) << 42)
 
-static int64_t clamp_grad(int64_t g, uint8_t *cut)
+static inline int64_t clamp_grad(int64_t g, uint8_t *cut)
 {
-    *cut |= g > GRAD_MAX || g < -GRAD_MAX;
-    return g > GRAD_MAX ? GRAD_MAX : g < -GRAD_MAX ? -GRAD_MAX : g;
+    if ((uint64_t)g + (uint64_t)GRAD_MAX > 2 * (uint64_t)GRAD_MAX) { /* outside [-MAX, MAX]: rare */
+        *cut = 1;
+        return g > 0 ? GRAD_MAX : -GRAD_MAX;
+    }
+    return g;
 }
 
 /* The gradient of the plane through (0, 0, a0), (dx0, dy0, a1), (dx1, dy1, a2), per pixel:
  * d/dx and d/dy, each a division by twice the signed area den, done as a multiplication by
  * its reciprocal rd (recip.h; neg: den < 0). */
-static void plane(int64_t a0, int64_t a1, int64_t a2, const int32_t dx[2], const int32_t dy[2], shade_recip rd,
+static inline void plane(int64_t a0, int64_t a1, int64_t a2, const int32_t dx[2], const int32_t dy[2], shade_recip rd,
                   int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
 {
     const int64_t d1 = a1 - a0, d2 = a2 - a0; /* each below 2^33, so the numerators below 2^56 */
@@ -144,9 +147,13 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
         t->attr[k] = (int32_t)(uint32_t)((int64_t)v0->a[k] + shade_asr64(gx * ox + gy * oy, 4));
     }
     t->h.clamp = cut;
-    for (unsigned k = 0; k < 3 && f->s->shading == SHADE_GOURAUD; k++)
-        for (unsigned c = 0; c < na; c++)
-            t->h.clamp |= pv[k].a[c] < CLAMP_MARGIN || pv[k].a[c] > f->chan_max[c] - CLAMP_MARGIN;
+    if (f->s->shading == SHADE_GOURAUD)
+        for (unsigned c = 0; c < 3; c++) {
+            /* outside [CLAMP_MARGIN, max - CLAMP_MARGIN], one unsigned compare each */
+            const uint32_t span = (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
+            t->h.clamp |= (uint32_t)(pv[0].a[c] - CLAMP_MARGIN) > span || (uint32_t)(pv[1].a[c] - CLAMP_MARGIN) > span ||
+                          (uint32_t)(pv[2].a[c] - CLAMP_MARGIN) > span;
+        }
 }
 
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row)
