@@ -33,6 +33,7 @@ static int left_of(const tri_rec *a, const tri_rec *b)
 }
 
 #define SORT_STEPS 24
+#define SORT_MIN_ROWS 3
 
 void shade__activate(frame *f, uint32_t g, int32_t row)
 {
@@ -74,6 +75,11 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
      * row's last insertion when that lies to the left, and gives up after SORT_STEPS records
      * (a big mesh's long list would cost more to search than its small spans save). */
     uint16_t prev = NIL, k = f->head_rec;
+    if (h->y_last - row < SORT_MIN_ROWS) { /* a sliver of a row or two: its few pixels gain less */
+        h->next = f->head_rec;
+        f->head_rec = i;
+        return;
+    }
     if (f->last_insert != NIL) {
         const rec_head *o = rec_at(f, f->last_insert);
         if (o->kind == REC_TRI && !left_of((const tri_rec *)h, (const tri_rec *)o))

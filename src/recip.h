@@ -56,6 +56,14 @@ static inline shade_recip recip_of(uint64_t d)
     return r;
 }
 
+/* The reciprocal of a d b from those of a and b (1/(ab) = ma mb / 2^(sha + shb)), within
+ * 2^-27; the scales must leave sh - 32 below 64 (for a depth and a tan they do: recip_div). */
+static inline shade_recip recip_mul(shade_recip a, shade_recip b)
+{
+    const shade_recip r = {(uint32_t)(((uint64_t)a.m * b.m) >> 32), a.sh + b.sh - 32};
+    return r;
+}
+
 /* n / d rounded to nearest (halves away from zero, up to the last unit), |n| < 2^63, by the
  * reciprocal r of d. */
 static inline int64_t recip_div(int64_t n, shade_recip r)

@@ -91,6 +91,17 @@ static void polygon_pass(frame *f)
                 const int32_t c0 = ceil16(minx - 8), c1 = ceil16(maxx - 8) - 1;
                 has_centre = c0 <= c1 && c1 >= 0 && c0 < f->w;
             }
+            if (has_centre && n == 3) { /* a triangle's edges cover every row from top to bottom */
+                const int32_t ymin = pv[0].y_q4 < pv[1].y_q4 ? (pv[0].y_q4 < pv[2].y_q4 ? pv[0].y_q4 : pv[2].y_q4)
+                                                             : (pv[1].y_q4 < pv[2].y_q4 ? pv[1].y_q4 : pv[2].y_q4);
+                const int32_t ymax = pv[0].y_q4 > pv[1].y_q4 ? (pv[0].y_q4 > pv[2].y_q4 ? pv[0].y_q4 : pv[2].y_q4)
+                                                             : (pv[1].y_q4 > pv[2].y_q4 ? pv[1].y_q4 : pv[2].y_q4);
+                const int32_t r0 = first_row(ymin), r1 = last_row(ymax);
+                top = r0 < 0 ? 0 : r0;
+                bottom = r1 > f->h - 1 ? f->h - 1 : r1;
+                edges = top <= bottom;
+                has_centre = 0;
+            }
             for (unsigned k = 0; has_centre && k < n; k++) {
                 const pvert *a = &pv[k], *b = &pv[k + 1 < n ? k + 1 : 0];
                 if (a->y_q4 == b->y_q4)

@@ -102,8 +102,9 @@ void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *
      * are multiplications by reciprocals (recip.h: a Cortex-M has no 64-bit divide), the
      * depth's taken here once, tan's once a frame. */
     const shade_recip rd = recip_of((uint64_t)depth);
-    *x_q4 = clamp_screen(recip_div(recip_div(f->proj_x * e[0], rd), f->r_tan_x));
-    *y_q4 = clamp_screen(-recip_div(recip_div(f->proj_y * e[1], rd), f->r_tan_y));
+    /* depth in [2^4, 2^31) and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
+    *x_q4 = clamp_screen(recip_div(f->proj_x * e[0], recip_mul(rd, f->r_tan_x)));
+    *y_q4 = clamp_screen(-recip_div(f->proj_y * e[1], recip_mul(rd, f->r_tan_y)));
     /* near <= 2^24 so near * 2^32 fits; depth >= near keeps the quotient <= 2^32 */
     const int64_t d = recip_div((int64_t)c->near << 32, rd);
     const int64_t lo = (int64_t)DEPTH_MIN << 16, hi = (int64_t)DEPTH_MAX << 16;
@@ -113,23 +114,36 @@ void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *
 /* A normal into eye space, unit length. A rotation keeps a unit normal unit, to within the
  * rounding of its elements, so the common case costs a length check; a normal that is not
  * unit (a caller's data) or a matrix that is not a rotation takes the exact renormalisation. */
+/* One row of a rotation times a unit q2_14 normal, q2_30, in wrapping 32-bit arithmetic: a
+ * partial sum may pass 2^31, but the row is unit (to 2^-12), so the whole is below 2^31 in
+ * magnitude and comes out exact. */
+static int32_t rot_row_q30(const int32_t m[3], shade_vec3_q14 n)
+{
+    return (int32_t)((uint32_t)(m[0] * n.x) + (uint32_t)(m[1] * n.y) + (uint32_t)(m[2] * n.z));
+}
+
+/* q2_30 to q2_14, rounded, kept within +-1 (rounding may step just past it). */
+static int16_t unit_q14(int32_t v)
+{
+    const int32_t r = shade_asr(v + (1 << 15), 16);
+    return (int16_t)(r > SHADE_ONE_Q14 ? SHADE_ONE_Q14 : r < -SHADE_ONE_Q14 ? -SHADE_ONE_Q14 : r);
+}
+
 shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n)
 {
     const shade_mat3 *r = &o->normal_rot;
-    const int64_t x = (int64_t)r->m[0][0] * n.x + (int64_t)r->m[0][1] * n.y + (int64_t)r->m[0][2] * n.z;
-    const int64_t y = (int64_t)r->m[1][0] * n.x + (int64_t)r->m[1][1] * n.y + (int64_t)r->m[1][2] * n.z;
-    const int64_t z = (int64_t)r->m[2][0] * n.x + (int64_t)r->m[2][1] * n.y + (int64_t)r->m[2][2] * n.z;
     shade_vec3_q14 out;
     /* q4_28; each square is at most 2^30, so the sum fits unsigned */
     const uint32_t len2 = (uint32_t)(n.x * n.x) + (uint32_t)(n.y * n.y) + (uint32_t)(n.z * n.z);
     if (o->rigid && len2 > (1u << 28) - (1u << 17) && len2 < (1u << 28) + (1u << 17)) {
-        const int64_t lim = SHADE_ONE_Q14; /* rounding may step just past 1 */
-        const int64_t ox = shade_round_shift(x, 16), oy = shade_round_shift(y, 16), oz = shade_round_shift(z, 16);
-        out.x = (int16_t)(ox > lim ? lim : ox < -lim ? -lim : ox);
-        out.y = (int16_t)(oy > lim ? lim : oy < -lim ? -lim : oy);
-        out.z = (int16_t)(oz > lim ? lim : oz < -lim ? -lim : oz);
+        out.x = unit_q14(rot_row_q30(r->m[0], n));
+        out.y = unit_q14(rot_row_q30(r->m[1], n));
+        out.z = unit_q14(rot_row_q30(r->m[2], n));
         return out;
     }
+    const int64_t x = (int64_t)r->m[0][0] * n.x + (int64_t)r->m[0][1] * n.y + (int64_t)r->m[0][2] * n.z;
+    const int64_t y = (int64_t)r->m[1][0] * n.x + (int64_t)r->m[1][1] * n.y + (int64_t)r->m[1][2] * n.z;
+    const int64_t z = (int64_t)r->m[2][0] * n.x + (int64_t)r->m[2][1] * n.y + (int64_t)r->m[2][2] * n.z;
     shade_unit_q14(x, y, z, &out);
     return out;
 }

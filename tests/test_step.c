@@ -105,6 +105,16 @@ static void test_recip(void **state)
     }
     print_message("recip: %lu quotients, %.2f%% exactly rounded, the rest within 2^-29\n", cases,
                   100.0 * (double)exact / (double)cases);
+    /* by a product of two divisors' reciprocals, as the projection divides by depth times tan:
+     * depth in [2^4, 2^31), tan in [2^8, 2^24] */
+    for (int trial = 0; trial < 200000; trial++) {
+        const uint64_t d = 16 + rnd() % ((UINT64_C(1) << 31) - 16), t = 256 + rnd() % ((1u << 24) - 255);
+        const int64_t n = (int64_t)(rnd() >> 2) * (rnd() & 1 ? -1 : 1);
+        const shade_recip r = recip_mul(recip_of(d), recip_of(t));
+        assert_true(r.sh >= 32 && r.sh - 32 < 64);
+        const double want = (double)n / ((double)d * (double)t);
+        assert_true(fabs((double)recip_div(n, r) - want) <= 1.0 + fabs(want) * 0x1p-27);
+    }
 }
 
 int main(void)
