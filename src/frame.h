@@ -27,6 +27,8 @@
 #include "recip.h"
 #include "scanshade/render.h"
 
+#include <string.h> /* memcpy, where the compiler has no may_alias */
+
 #define MAX_ATTRS 6
 #define CLIP_VERTS (SHADE_MAX_POLY_VERTS + 5) /* each of five planes adds at most one vertex */
 #define NIL 0xFFFFu
@@ -185,6 +187,21 @@ typedef struct frame {
     uint16_t last_insert;  /* the triangle this row's activations put in last, or NIL */
     shade_stats st;
 } frame;
+
+/* The pixel row is written a halfword (RGB565) or a word (clearing) at a time, always aligned
+ * (the row is 8-byte aligned, an RGB565 pixel 2), and read by the sink as bytes. Stores go
+ * through these types, which may alias anything: a plain uint16_t store into memory also
+ * accessed as uint32_t would break C's aliasing rule, and memcpy of 2 bytes to a pointer of
+ * unknown alignment is a library call on a Cortex-M0, which cannot store unaligned. */
+#if defined(__GNUC__)
+typedef uint16_t __attribute__((may_alias)) row_u16;
+typedef uint32_t __attribute__((may_alias)) row_u32;
+#define ROW_STORE16(p, v) (*(row_u16 *)(void *)(p) = (uint16_t)(v))
+#define ROW_STORE32(p, v) (*(row_u32 *)(void *)(p) = (uint32_t)(v))
+#else
+#define ROW_STORE16(p, v) do { const uint16_t v16_ = (uint16_t)(v); memcpy((p), &v16_, 2); } while (0)
+#define ROW_STORE32(p, v) do { const uint32_t v32_ = (uint32_t)(v); memcpy((p), &v32_, 4); } while (0)
+#endif
 
 static inline void *rec_at(const frame *f, uint16_t i)
 {

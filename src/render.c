@@ -149,16 +149,16 @@ static void clear_row(frame *f, const uint32_t pattern[3], int32_t x0, int32_t x
         return;
     memset(f->zrow + x0, 0, sizeof(uint32_t) * (size_t)(x1 - x0));
     const uint32_t b0 = (uint32_t)x0 * f->bpp, b1 = (uint32_t)x1 * f->bpp;
-    uint32_t *w = (uint32_t *)(void *)f->row;
+    uint8_t *w = f->row;
     if (f->bg_byte >= 0) { /* one byte repeated (black, white, any grey): memset is fastest */
         memset(f->row + b0, f->bg_byte, b1 - b0);
     } else if (f->bpp != 3) {
         const uint32_t p = pattern[0];
         for (uint32_t i = b0 / 4; i < (b1 + 3) / 4; i++)
-            w[i] = p;
+            ROW_STORE32(w + 4 * i, p);
     } else {
         for (uint32_t i = b0 / 4, k = i % 3; i < (b1 + 3) / 4; i++, k = k == 2 ? 0 : k + 1)
-            w[i] = pattern[k];
+            ROW_STORE32(w + 4 * i, pattern[k]);
     }
     f->touch_lo = f->w;
     f->touch_hi = 0;

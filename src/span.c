@@ -10,7 +10,6 @@
 #include "pack565.h"
 #include "step.h"
 
-#include <string.h> /* memcpy */
 
 #define ALWAYS_INLINE static inline __attribute__((always_inline))
 /* the attribute loops run 0, 3 or 6 times, known at compile time: unrolled */
@@ -34,7 +33,7 @@ ALWAYS_INLINE void put_pixel(uint8_t *px, shade_format fmt, uint32_t r, uint32_t
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
         v = __builtin_bswap16(v);
 #endif
-        memcpy(px, &v, 2); /* one 16-bit store */
+        ROW_STORE16(px, v);
     } else {
         shade_pack_pixel(px, fmt, r >> 16, g >> 16, b >> 16);
     }
@@ -48,7 +47,7 @@ ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
     v = __builtin_bswap16(v);
 #endif
-    memcpy(px, &v, 2);
+    ROW_STORE16(px, v);
 }
 
 /* ---- the three span loops: each returns the pixels it covered first ----------------------- */
