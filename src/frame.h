@@ -219,6 +219,13 @@ static inline int32_t ceil16(int32_t a)
 static inline int32_t first_row(int32_t ya_q4) { return ceil16(ya_q4 - 8); }
 static inline int32_t last_row(int32_t yb_q4) { return ceil16(yb_q4 - 8) - 1; }
 
+/* mesh.c: a polygon's normal by Newell's sum, not yet unit (each component below 2^62) */
+void shade__face_normal_raw(const shade_mesh *m, uint32_t polygon, int64_t n[3]);
+
+/* vertex.c, for flat set-up: (x, y, z) scaled to unit length in q2_14 through the reciprocal
+ * root (to a unit in the last place); 0 for a zero vector */
+int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out);
+
 /* work.c */
 unsigned shade__attrs_for(shade_shading m);
 size_t shade__rec_stride(shade_shading m);

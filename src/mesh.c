@@ -1,4 +1,5 @@
 /* mesh.c - mesh validation, face normals and the textbook vertex normals. */
+#include "frame.h"
 #include "scanshade/mesh.h"
 
 uint32_t shade_mesh_check(const shade_mesh *m)
@@ -30,7 +31,7 @@ uint32_t shade_mesh_check(const shade_mesh *m)
     return 0; /* cannot happen: some polygon holds the index past the end */
 }
 
-int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out)
+void shade__face_normal_raw(const shade_mesh *m, uint32_t polygon, int64_t out[3])
 {
     const uint32_t first = shade_mesh_poly_first(m, polygon), n = shade_mesh_poly_count(m, polygon);
     const shade_vec3 p0 = m->positions[m->indices[first]];
@@ -58,7 +59,16 @@ int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out
         ny += az * bx - ax * bz;
         nz += ax * by - ay * bx;
     }
-    return shade_unit_q14(nx, ny, nz, out);
+    out[0] = nx;
+    out[1] = ny;
+    out[2] = nz;
+}
+
+int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out)
+{
+    int64_t n[3];
+    shade__face_normal_raw(m, polygon, n);
+    return shade_unit_q14(n[0], n[1], n[2], out);
 }
 
 void shade_vertex_normals(const shade_mesh *m, shade_normal_sum *sum, shade_vec3_q14 *out)

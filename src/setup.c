@@ -3,6 +3,7 @@
  * two 32-bit ones per triangle edge for its exact x step, and one reciprocal (recip.h) per
  * triangle or n-gon edge that all its values' gradients or steps multiply by. */
 #include "frame.h"
+#include "illum.h"
 #include "recip.h"
 #include "step.h"
 
@@ -224,16 +225,29 @@ uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p)
 {
     const objstate *o = &f->obj[oi];
     const shade_mesh *m = f->s->objects[oi].mesh;
+    int64_t raw[3];
     shade_vec3_q14 n;
-    shade_face_normal(m, p, &n);
+    shade__face_normal_raw(m, p, raw);
+    shade__unit_fast_q14(raw[0], raw[1], raw[2], &n);
     n = shade__eye_normal(o, n);
-    int64_t e[3];
-    shade__eye_point(o, m->positions[m->indices[shade_mesh_poly_first(m, p)]], e);
-    const shade_vec3 pt = {(int32_t)e[0], (int32_t)e[1], (int32_t)e[2]};
-    const shade_vec3 n16 = {4 * n.x, 4 * n.y, 4 * n.z};
-    int32_t rgb[3];
-    shade_illuminate(&o->light, n16, pt, rgb);
-    const uint32_t r = (uint32_t)(rgb[0] + 32768) >> 16, g = (uint32_t)(rgb[1] + 32768) >> 16,
-                   b = (uint32_t)(rgb[2] + 32768) >> 16;
+    uint32_t r, g, b;
+    if (o->phong_fast) { /* directional lights, viewer at infinity: the vertices' fast model */
+        fast_lights fl;
+        fast_lights_load(&fl, o);
+        int spec = 0;
+        for (unsigned l = 0; l < fl.count; l++)
+            spec |= fl.has_specular[l];
+        uint32_t rgb[3]; /* q8_16 with half a step added */
+        phong_fast(&fl, fl.count, spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        r = rgb[0] >> 16, g = rgb[1] >> 16, b = rgb[2] >> 16;
+    } else {
+        int64_t e[3];
+        shade__eye_point(o, m->positions[m->indices[shade_mesh_poly_first(m, p)]], e);
+        const shade_vec3 pt = {(int32_t)e[0], (int32_t)e[1], (int32_t)e[2]};
+        const shade_vec3 n16 = {4 * n.x, 4 * n.y, 4 * n.z};
+        int32_t rgb[3];
+        shade_illuminate(&o->light, n16, pt, rgb);
+        r = (uint32_t)(rgb[0] + 32768) >> 16, g = (uint32_t)(rgb[1] + 32768) >> 16, b = (uint32_t)(rgb[2] + 32768) >> 16;
+    }
     return r << 16 | g << 8 | b;
 }

@@ -148,6 +148,34 @@ shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n)
     return out;
 }
 
+int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out)
+{
+    const int64_t ax = x < 0 ? -x : x, ay = y < 0 ? -y : y, az = z < 0 ? -z : z;
+    const uint64_t big = (uint64_t)(ax > ay ? (ax > az ? ax : az) : (ay > az ? ay : az));
+    if (big == 0) {
+        out->x = out->y = out->z = 0;
+        return 0;
+    }
+    /* the largest component to [2^30, 2^31), so the squares' sum fits 64 bits and keeps 31 */
+    const int sh = 33 - (int)recip_clz64(big); /* bit length - 31 */
+    if (sh > 0)
+        x = shade_asr64(x, (unsigned)sh), y = shade_asr64(y, (unsigned)sh), z = shade_asr64(z, (unsigned)sh);
+    else
+        x *= INT64_C(1) << -sh, y *= INT64_C(1) << -sh, z *= INT64_C(1) << -sh;
+    const uint64_t len2 = (uint64_t)(x * x) + (uint64_t)(y * y) + (uint64_t)(z * z); /* [2^58, 3 2^60] */
+    /* 1/|v| = rsqrt_q28(len2 / 2^32) / 2^30 / 2^16 (rsqrt_q28(X) = 2^30 / sqrt(X)) */
+    const int64_t k = shade_rsqrt_q28((uint32_t)(len2 >> 32));
+    /* component 2^14 / |v| = c k / 2^32 */
+    const int64_t c[3] = {x, y, z};
+    int16_t o[3];
+    for (int i = 0; i < 3; i++) {
+        const int64_t v = shade_round_shift(c[i] * k, 32);
+        o[i] = (int16_t)(v > SHADE_ONE_Q14 ? SHADE_ONE_Q14 : v < -SHADE_ONE_Q14 ? -SHADE_ONE_Q14 : v);
+    }
+    out->x = o[0], out->y = o[1], out->z = o[2];
+    return 1;
+}
+
 void shade__vertex_pass(frame *f)
 {
     const shade_scene *s = f->s;
