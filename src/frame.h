@@ -74,6 +74,7 @@ typedef struct objstate {
      * infinity: the lights' unit directions in q1_15 */
     uint8_t phong_fast;
     int32_t dir_q15[SHADE_MAX_LIGHTS][3];
+    uint32_t pow_zero;        /* pow_q15_zero_max(shininess), illum.h */
     uint32_t first_vertex;    /* into the vertex cache */
     uint32_t first_polygon;   /* into the bucket links */
 } objstate;

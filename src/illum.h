@@ -37,11 +37,26 @@ static inline uint32_t rsqrt_near_unit_q16(uint32_t len2_q30)
     return shade_rsqrt_q28(len2_q30 >> 2);
 }
 
+/* The largest x (q1_15) with pow_q15(x, n) = 0: pow_q15 only grows with x, so a search. */
+static inline uint32_t pow_q15_zero_max(uint32_t n)
+{
+    uint32_t lo = 0, hi = 32768; /* pow(lo) = 0 (n >= 1), pow(32768) = 32768 */
+    while (hi - lo > 1) {
+        const uint32_t mid = (lo + hi) / 2;
+        if (pow_q15(mid, n) == 0)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
 /* What the fast path reads per pixel, copied into locals once per span: through the row's
  * byte and depth stores the compiler must otherwise assume they change and reload them. */
 typedef struct fast_lights {
     unsigned count;
     uint32_t shininess;
+    uint32_t pow_zero;                 /* R.V up to this (q1_15) has a specular term of 0 */
     int32_t ambient[3];
     int32_t dir[SHADE_MAX_LIGHTS][3];  /* unit, q1_15 */
     int32_t diffuse[SHADE_MAX_LIGHTS][3], specular[SHADE_MAX_LIGHTS][3];
@@ -53,6 +68,7 @@ ILLUM_INLINE void fast_lights_load(fast_lights *fl, const objstate *o)
     const shade_lighting *l = &o->light;
     fl->count = l->count;
     fl->shininess = l->shininess;
+    fl->pow_zero = o->pow_zero;
     for (int j = 0; j < 3; j++)
         fl->ambient[j] = l->ambient_q16[j];
     for (unsigned i = 0; i < fl->count; i++) {
@@ -90,7 +106,7 @@ ILLUM_INLINE void phong_fast(const fast_lights *fl, unsigned count, int spec, in
         if (spec && fl->has_specular[i]) {
             const int32_t nzu = (int32_t)((nz * k) >> 16);  /* N.z, q1_15 */
             const int32_t rv = ((ndotl * nzu) >> 14) - d[2]; /* R.V, q1_15 */
-            if (rv > 0) {
+            if (rv > (int32_t)fl->pow_zero) { /* below, pow_q15 gives 0: skipped */
                 const int32_t sp = (int32_t)(pow_q15((uint32_t)(rv > 32768 ? 32768 : rv), fl->shininess) + 1) >> 1;
                 c0 += (fl->specular[i][0] * sp) >> 6;
                 c1 += (fl->specular[i][1] * sp) >> 6;

@@ -59,6 +59,7 @@ void shade__object_setup(frame *f)
         shade_lighting_setup(&o->light, &ob->material, s->ambient, s->lights, s->light_count,
                              &s->camera.view, (s->flags & SHADE_LOCAL_VIEWER) != 0);
         o->phong_fast = !o->light.has_point;
+        o->pow_zero = pow_q15_zero_max(o->light.shininess);
         for (uint8_t l = 0; l < o->light.count; l++) {
             const shade_vec3 d = o->light.light[l].dir; /* unit, q16_16 */
             o->dir_q15[l][0] = shade_asr(d.x + 1, 1);

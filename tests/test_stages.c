@@ -14,6 +14,7 @@
 #include "test_util.h"
 
 #include "frame.h"
+#include "illum.h"
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15u;
 
@@ -210,12 +211,26 @@ static void test_clipper(void **state)
     assert_true(maxx <= band + 16 && maxx >= band - 16);
 }
 
+/* The specular term's skip (illum.h): below pow_q15_zero_max(n) every power is 0, so skipping
+ * them changes nothing; just above it one is not. Every x, for shininess 1 to 128 and 1024. */
+static void test_pow_zero(void **state)
+{
+    (void)state;
+    for (uint32_t n = 1; n <= 1024; n = n < 128 ? n + 1 : 1024 + (n == 1024)) {
+        const uint32_t z = pow_q15_zero_max(n);
+        for (uint32_t x = 0; x <= z; x++)
+            assert_int_equal(pow_q15(x, n), 0);
+        assert_true(pow_q15(z + 1, n) > 0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_dda_exact),
         cmocka_unit_test(test_triangle_setup),
         cmocka_unit_test(test_clipper),
+        cmocka_unit_test(test_pow_zero),
     };
     return cmocka_run_group_tests_name("stages", tests, NULL, NULL);
 }
