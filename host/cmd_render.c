@@ -133,11 +133,6 @@ int cmd_render(int argc, char **argv)
         fprintf(stderr, "scanshade render: say where the image goes: -o OUT.png, -o - or --port DEV\n");
         return 2;
     }
-    if (o.link[0] && (o.format == SHADE_GRAY4 || o.format == SHADE_MONO1)) {
-        fprintf(stderr, "scanshade render: the wire protocol carries gray8, rgb565 and rgb888; render --format %s to "
-                "a file (-o)\n", o.format == SHADE_GRAY4 ? "gray4" : "mono1");
-        return 2;
-    }
     host_mesh m;
     obj_info info;
     if (model_load(&o, &m, &info))

@@ -108,7 +108,7 @@ static void progress(display *d, int force)
     const double t = seconds_since(&d->start);
     uint32_t rows = 0;
     for (uint32_t y = 0; y < d->rx.height; y++)
-        rows += d->rx.row_next_x[y] == d->rx.width;
+        rows += d->rx.row_next_x[y] == d->rx.row_units;
     fprintf(stderr, "\rframe %u  rows %u/%u  %llu bytes  %.1f KB/s  errors %u   ", d->rx.frame, rows,
             d->rx.height, (unsigned long long)d->bytes, t > 0 ? (double)d->bytes / t / 1000.0 : 0.0,
             total_errors(&d->rx));
@@ -132,8 +132,10 @@ static void on_event(void *user, const shade_wire_event *ev)
             fprintf(stderr, "\ndisplay: %u frame(s) before frame %u never began here\n", ev->frames_skipped, ev->frame);
         }
     } else if (ev->type == SHADE_WIRE_ROW && d->img.pixels) {
-        const unsigned bpp = shade_format_bytes(ev->format);
-        memcpy(d->img.pixels + ((size_t)ev->y * d->img.width + ev->x) * bpp, ev->pixels, (size_t)ev->count * bpp);
+        /* x and count are pixels, or bytes of a packed GRAY4 or MONO1 row (wire.h) */
+        const unsigned unit = shade_wire_unit_bytes(ev->format);
+        const size_t stride = shade_format_row_bytes(ev->format, d->img.width);
+        memcpy(d->img.pixels + (size_t)ev->y * stride + (size_t)ev->x * unit, ev->pixels, (size_t)ev->count * unit);
         progress(d, 0);
     } else if (ev->type == SHADE_WIRE_FRAME_END) {
         d->in_frame = 0;
@@ -147,7 +149,7 @@ static void on_event(void *user, const shade_wire_event *ev)
         if (d->raw && d->img.pixels) {
             snprintf(path, sizeof path, "%s/frame-%04u.raw", d->out_dir, ev->frame);
             outfile of;
-            const size_t n = (size_t)d->img.width * d->img.height * shade_format_bytes(d->img.format);
+            const size_t n = (size_t)d->img.height * shade_format_row_bytes(d->img.format, d->img.width);
             int bad = outfile_open(&of, path) != 0;
             if (!bad) {
                 outfile_write(&of, d->img.pixels, n);
@@ -344,7 +346,7 @@ int main(int argc, char **argv)
     if (d->in_frame && !stopped) { /* the stream ended inside a frame */
         uint32_t rows = 0;
         for (uint32_t y = 0; y < d->rx.height; y++)
-            rows += d->rx.row_next_x[y] == d->rx.width;
+            rows += d->rx.row_next_x[y] == d->rx.row_units;
         fprintf(stderr, "%sscanshade-display: the stream ended inside frame %u: %u of %u rows arrived\n",
                 d->tty && !quiet ? "\n" : "", d->open_frame, rows, d->rx.height);
         d->frames_incomplete++;

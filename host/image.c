@@ -8,7 +8,7 @@
 static int img_begin(void *user, uint16_t w, uint16_t h, shade_format f)
 {
     host_image *img = user;
-    const size_t bytes = (size_t)w * h * shade_format_bytes(f);
+    const size_t bytes = (size_t)h * shade_format_row_bytes(f, w);
     if (!img->pixels || img->width != w || img->height != h || img->format != f) {
         free(img->pixels);
         img->pixels = malloc(bytes ? bytes : 1);
@@ -32,7 +32,7 @@ static int img_row(void *user, uint16_t y, const uint8_t *px, uint16_t w)
         img->row_errors++;
         return 1;
     }
-    const size_t stride = (size_t)w * shade_format_bytes(img->format);
+    const size_t stride = shade_format_row_bytes(img->format, w);
     memcpy(img->pixels + stride * y, px, stride);
     img->rows_written++;
     return 0;
@@ -57,10 +57,21 @@ void image_free(host_image *img)
     memset(img, 0, sizeof *img);
 }
 
+/* The grey level of pixel (x, y) of a packed GRAY4 or MONO1 image, 0..255. */
+static uint8_t packed_level(const host_image *img, uint32_t x, uint32_t y)
+{
+    const uint8_t *row = img->pixels + (size_t)y * shade_format_row_bytes(img->format, img->width);
+    if (img->format == SHADE_GRAY4) /* high nibble the left pixel; level 15 is 255 */
+        return (uint8_t)(17u * (x % 2u ? row[x / 2u] & 15u : (unsigned)row[x / 2u] >> 4));
+    return (row[x / 8u] >> (7u - x % 8u)) & 1u ? 255 : 0; /* MONO1: bit 7 the left pixel */
+}
+
 void image_rgb(const host_image *img, uint32_t x, uint32_t y, uint8_t rgb[3])
 {
     const size_t i = (size_t)y * img->width + x;
-    if (img->format == SHADE_GRAY8) {
+    if (img->format == SHADE_GRAY4 || img->format == SHADE_MONO1) {
+        rgb[0] = rgb[1] = rgb[2] = packed_level(img, x, y);
+    } else if (img->format == SHADE_GRAY8) {
         rgb[0] = rgb[1] = rgb[2] = img->pixels[i];
     } else if (img->format == SHADE_RGB565) {
         const uint32_t v = (uint32_t)img->pixels[2 * i] << 8 | img->pixels[2 * i + 1];
@@ -78,10 +89,26 @@ int image_write_rgb_png(const char *path, uint32_t w, uint32_t h, const uint8_t 
     return outfile_write_png(path, (int)w, (int)h, 3, rgb, (int)(3 * w));
 }
 
+/* A packed image's levels one byte a pixel (malloc'd), or NULL. */
+static uint8_t *unpack_gray(const host_image *img)
+{
+    uint8_t *g = malloc((size_t)img->width * img->height + 1u);
+    for (uint32_t y = 0; g && y < img->height; y++)
+        for (uint32_t x = 0; x < img->width; x++)
+            g[(size_t)y * img->width + x] = packed_level(img, x, y);
+    return g;
+}
+
 int image_write_png(const host_image *img, const char *path)
 {
     if (img->format == SHADE_GRAY8)
         return outfile_write_png(path, img->width, img->height, 1, img->pixels, img->width);
+    if (img->format == SHADE_GRAY4 || img->format == SHADE_MONO1) { /* a grey PNG of the levels */
+        uint8_t *g = unpack_gray(img);
+        const int r = g ? outfile_write_png(path, img->width, img->height, 1, g, img->width) : -1;
+        free(g);
+        return r;
+    }
     uint8_t *rgb = malloc((size_t)img->width * img->height * 3u);
     if (!rgb)
         return -1;
@@ -97,6 +124,12 @@ int image_write(const host_image *img, const char *path)
 {
     if (img->format == SHADE_GRAY8)
         return outfile_write_image(path, img->width, img->height, 1, img->pixels);
+    if (img->format == SHADE_GRAY4 || img->format == SHADE_MONO1) {
+        uint8_t *g = unpack_gray(img);
+        const int r = g ? outfile_write_image(path, img->width, img->height, 1, g) : -1;
+        free(g);
+        return r;
+    }
     uint8_t *rgb = malloc((size_t)img->width * img->height * 3u);
     if (!rgb)
         return -1;

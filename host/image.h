@@ -8,7 +8,8 @@
 typedef struct host_image {
     uint16_t width, height;
     shade_format format;
-    uint8_t *pixels;        /* width * height * bytes per pixel, in the frame's format */
+    uint8_t *pixels;        /* height rows of shade_format_row_bytes(), in the frame's format
+                               (GRAY4 and MONO1 packed as they came) */
     uint32_t rows_written;  /* rows received in this frame */
     uint32_t row_errors;    /* rows out of order, repeated, or of the wrong width */
     int frame_done;
@@ -18,10 +19,11 @@ typedef struct host_image {
 shade_sink image_sink(host_image *img);
 void image_free(host_image *img);
 
-/* Pixel (x, y) as 8-bit r, g, b (gray8 repeats its value; RGB565 expands by bit replication). */
+/* Pixel (x, y) as 8-bit r, g, b (gray8 repeats its value; RGB565 expands by bit replication;
+ * GRAY4 level times 17, MONO1 0 or 255). */
 void image_rgb(const host_image *img, uint32_t x, uint32_t y, uint8_t rgb[3]);
 
-/* Writes the image as an RGB PNG (gray8 as a gray PNG), whole or not at all (outfile.h; "-"
+/* Writes the image as an RGB PNG (gray8, GRAY4 and MONO1 as a gray PNG), whole or not at all (outfile.h; "-"
  * is standard output). Returns 0, or -1 with errno set. */
 int image_write_png(const host_image *img, const char *path);
 /* Writes an 8-bit RGB buffer as PNG. */

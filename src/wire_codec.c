@@ -121,14 +121,32 @@ long shade_cobs_decode(const uint8_t *in, size_t n, uint8_t *out)
 
 int shade_wire_format_code(shade_format f)
 {
-    return f == SHADE_GRAY8 ? SHADE_WIRE_FMT_GRAY8 : f == SHADE_RGB565 ? SHADE_WIRE_FMT_RGB565
-         : f == SHADE_RGB888 ? SHADE_WIRE_FMT_RGB888 : 0;
+    switch (f) {
+    case SHADE_GRAY8: return SHADE_WIRE_FMT_GRAY8;
+    case SHADE_RGB565: return SHADE_WIRE_FMT_RGB565;
+    case SHADE_RGB888: return SHADE_WIRE_FMT_RGB888;
+    case SHADE_GRAY4: return SHADE_WIRE_FMT_GRAY4;
+    case SHADE_MONO1: return SHADE_WIRE_FMT_MONO1;
+    }
+    return 0;
 }
 
 shade_format shade_wire_format_of(int code)
 {
-    return code == SHADE_WIRE_FMT_GRAY8 ? SHADE_GRAY8 : code == SHADE_WIRE_FMT_RGB565 ? SHADE_RGB565
-         : code == SHADE_WIRE_FMT_RGB888 ? SHADE_RGB888 : (shade_format)0;
+    switch (code) {
+    case SHADE_WIRE_FMT_GRAY8: return SHADE_GRAY8;
+    case SHADE_WIRE_FMT_RGB565: return SHADE_RGB565;
+    case SHADE_WIRE_FMT_RGB888: return SHADE_RGB888;
+    case SHADE_WIRE_FMT_GRAY4: return SHADE_GRAY4;
+    case SHADE_WIRE_FMT_MONO1: return SHADE_MONO1;
+    }
+    return (shade_format)0;
+}
+
+/* The delta code takes a packed row's bytes as gray8 pixels. */
+static shade_format delta_format(shade_format f)
+{
+    return shade_format_bytes(f) ? f : SHADE_GRAY8;
 }
 
 /* ---- delta row code -------------------------------------------------------------------- */
@@ -173,6 +191,7 @@ static int same(chans a, chans b) { return a.c[0] == b.c[0] && a.c[1] == b.c[1] 
 size_t shade_wire_delta_encode(const uint8_t *pixels, uint16_t count, shade_format f, uint8_t *out,
                                size_t cap)
 {
+    f = delta_format(f);
     const unsigned bpp = shade_format_bytes(f);
     if (!bpp)
         return 0; /* not a byte format: no delta coding */
@@ -231,6 +250,7 @@ size_t shade_wire_delta_encode(const uint8_t *pixels, uint16_t count, shade_form
 
 int shade_wire_delta_decode(const uint8_t *in, size_t n, uint16_t count, shade_format f, uint8_t *pixels)
 {
+    f = delta_format(f);
     const unsigned bpp = shade_format_bytes(f);
     if (!bpp)
         return -1;

@@ -44,7 +44,7 @@ void shade_wire_rx_init(shade_wire_rx *rx, void *mem, uint16_t max_packet, uint1
     rx->max_packet = max_packet < 64 ? 64 : max_packet > SHADE_WIRE_MAX_PACKET ? SHADE_WIRE_MAX_PACKET : max_packet;
     rx->max_width = max_width;
     rx->max_height = max_height > SHADE_WIRE_MAX_ROWS ? SHADE_WIRE_MAX_ROWS : max_height;
-    rx->formats = 7;
+    rx->formats = 31;
     rx->encodings = 3;
     rx->on_event = on_event;
     rx->user = user;
@@ -119,7 +119,7 @@ static int count_error(shade_wire_rx *rx, shade_wire_error e)
     return 0;
 }
 
-static unsigned format_bit(shade_format f) { return f == SHADE_GRAY8 ? 1u : f == SHADE_RGB565 ? 2u : 4u; }
+static unsigned format_bit(shade_format f) { return 1u << ((unsigned)f - 1u); } /* f is a known format */
 
 static void emit(shade_wire_rx *rx, shade_wire_event *ev)
 {
@@ -179,6 +179,7 @@ static int dispatch(shade_wire_rx *rx, const uint8_t *p, size_t n)
         rx->in_frame = 1;
         rx->frame = get16(q);
         rx->width = w;
+        rx->row_units = (uint16_t)shade_wire_row_units(f, w);
         rx->height = h;
         rx->format = f;
         rx->crc = 0;
@@ -196,9 +197,9 @@ static int dispatch(shade_wire_rx *rx, const uint8_t *p, size_t n)
             return count_error(rx, SHADE_WIRE_E_FRAME);
         const uint16_t y = get16(q + 2), x = get16(q + 4), count = get16(q + 6);
         const uint8_t enc = q[8];
-        if (y >= rx->height || count == 0 || (uint32_t)x + count > rx->width)
+        if (y >= rx->height || count == 0 || (uint32_t)x + count > rx->row_units)
             return count_error(rx, SHADE_WIRE_E_RANGE);
-        const unsigned bpp = shade_format_bytes(rx->format);
+        const unsigned bpp = shade_wire_unit_bytes(rx->format);
         const uint8_t *data = q + 9;
         const size_t dlen = len - 9;
         if (enc == SHADE_WIRE_RAW && (rx->encodings & 1u)) {
@@ -216,9 +217,9 @@ static int dispatch(shade_wire_rx *rx, const uint8_t *p, size_t n)
             if (y == rx->crc_rows)
                 rx->crc = shade_crc32(rx->crc, rx->row, (size_t)count * bpp);
             rx->row_next_x[y] = (uint16_t)(x + count);
-            if (rx->row_next_x[y] == rx->width && y == rx->crc_rows)
+            if (rx->row_next_x[y] == rx->row_units && y == rx->crc_rows)
                 rx->crc_rows++;
-            ev.row_complete = rx->row_next_x[y] == rx->width;
+            ev.row_complete = rx->row_next_x[y] == rx->row_units;
         }
         ev.frame = rx->frame, ev.y = y, ev.x = x, ev.count = count, ev.pixels = rx->row;
         ev.width = rx->width, ev.height = rx->height, ev.format = rx->format;
@@ -378,7 +379,7 @@ uint32_t shade_wire_rx_missing(const shade_wire_rx *rx, uint16_t *out, uint32_t 
 {
     uint32_t count = 0;
     for (uint32_t y = 0; y < rx->height; y++)
-        if (rx->row_next_x[y] != rx->width) {
+        if (rx->row_next_x[y] != rx->row_units) {
             if (out && count < cap)
                 out[count] = (uint16_t)y;
             count++;

@@ -332,7 +332,7 @@ static shade_wire_status send_hello(shade_wire_tx *tx, uint16_t width, uint16_t 
 shade_wire_status shade_wire_tx_hello(shade_wire_tx *tx, uint16_t width, uint16_t height, shade_format f)
 {
     if (!shade_wire_format_code(f))
-        return SHADE_WIRE_ERR_ARGS; /* GRAY4 and MONO1 have no wire code yet */
+        return SHADE_WIRE_ERR_ARGS;
     if (tx->mode != SHADE_WIRE_RELIABLE)
         return send_hello(tx, width, height, f);
     tx->answered = 0;
@@ -372,7 +372,7 @@ static int sink_begin(void *user, uint16_t w, uint16_t h, shade_format f)
     shade_wire_tx *tx = user;
     tx->error = SHADE_WIRE_OK;
     if (!shade_wire_format_code(f)) {
-        tx->error = SHADE_WIRE_ERR_ARGS; /* GRAY4 and MONO1 have no wire code yet */
+        tx->error = SHADE_WIRE_ERR_ARGS;
         return 1;
     }
     if (tx->mode == SHADE_WIRE_RELIABLE &&
@@ -396,11 +396,14 @@ static int sink_begin(void *user, uint16_t w, uint16_t h, shade_format f)
 static int sink_row(void *user, uint16_t y, const uint8_t *px, uint16_t w)
 {
     shade_wire_tx *tx = user;
-    const unsigned bpp = shade_format_bytes(tx->format);
-    tx->frame_crc = shade_crc32(tx->frame_crc, px, (size_t)w * bpp);
+    /* x and count count pixels, or for the packed formats bytes (wire.h) */
+    const unsigned bpp = shade_wire_unit_bytes(tx->format);
+    const uint16_t units = (uint16_t)shade_wire_row_units(tx->format, w);
+    tx->frame_crc = shade_crc32(tx->frame_crc, px, (size_t)units * bpp);
     const uint16_t limit = tx->mode == SHADE_WIRE_RELIABLE ? tx->row_packet : tx->max_packet;
     const size_t room = (size_t)limit - HEADER - ROW_HEAD - TRAILER;
     const uint16_t per = (uint16_t)(room / bpp);
+    w = units;
     for (uint16_t x = 0; x < w;) {
         uint16_t count = (uint16_t)(w - x < per ? w - x : per);
         uint8_t *q = tx->mem + HEADER;

@@ -341,6 +341,29 @@ static void test_partial_and_empty_streams(void **state)
     assert_non_null(strstr(err, "no frame was decoded"));
 }
 
+/* GRAY4 and MONO1 over the wire (packed rows, x and count in bytes): what scanshade-display
+ * writes is, byte for byte, the PNG render -o writes for the same frame; an odd width leaves
+ * a row's last byte part-used. */
+static void test_packed_formats_end_to_end(void **state)
+{
+    (void)state;
+    char err[4000];
+    const char *const fmts[2] = {"gray4", "mono1"};
+    for (int k = 0; k < 2; k++) {
+        char script[2000];
+        snprintf(script, sizeof script,
+                 "d=$(mktemp -d); r=\"$B/scanshade render tests/data/cube.obj --shading gouraud --size 97x61 "
+                 "--format %s --dither diffusion\"; $r --to - 2>/dev/null | "
+                 "$B/scanshade-display --stdin --out $d --quiet && $r -o $d/file.png 2>/dev/null && "
+                 "cmp $d/frame-0001.png $d/file.png >&2; s=$?; rm -rf $d; exit $s",
+                 fmts[k]);
+        const int st = sh_status(script, err, sizeof err);
+        print_message("%s over the wire: exit %d: %s", fmts[k], st, err);
+        assert_int_equal(st, 0);
+        assert_non_null(strstr(err, "1 frame(s) complete"));
+    }
+}
+
 static void test_unix_socket_reliable(void **state)
 {
     (void)state;
@@ -411,6 +434,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_pty_processes_one_way),
         cmocka_unit_test(test_pty_processes_reliable),
         cmocka_unit_test(test_unix_socket_reliable),
+        cmocka_unit_test(test_packed_formats_end_to_end),
         cmocka_unit_test(test_silent_peers_time_out),
         cmocka_unit_test(test_pty_without_shim),
         cmocka_unit_test(test_pty_waits_for_a_sender),

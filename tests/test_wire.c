@@ -139,8 +139,8 @@ static void collect(void *u, const shade_wire_event *ev)
         c->types[ev->type]++;
     }
     if (ev->type == SHADE_WIRE_ROW) {
-        memcpy(c->row + (size_t)ev->x * shade_format_bytes(ev->format), ev->pixels,
-               (size_t)ev->count * shade_format_bytes(ev->format));
+        memcpy(c->row + (size_t)ev->x * shade_wire_unit_bytes(ev->format), ev->pixels,
+               (size_t)ev->count * shade_wire_unit_bytes(ev->format));
         c->rows++;
     }
     if (ev->type == SHADE_WIRE_LOG)
@@ -181,6 +181,52 @@ static void test_packets_round_trip(void **state)
                 assert_int_equal(c->types[SHADE_WIRE_FRAME_BEGIN], 1);
                 assert_memory_equal(c->row, px, (size_t)w * shade_format_bytes(f));
                 assert_int_equal(c->types[SHADE_WIRE_FRAME_END], 1);
+                assert_true(c->last[SHADE_WIRE_FRAME_END].crc_ok);
+                assert_int_equal(c->last[SHADE_WIRE_FRAME_END].rows_missing, 0);
+                assert_int_equal(rx.frames_ok, 1);
+                free(c);
+                free(wb.b);
+            }
+}
+
+/* The packed panel formats on the wire (GRAY4 0x04, MONO1 0x01, the bits a pixel): x and
+ * count count bytes of the packed row, which the delta code takes as gray8; every width from
+ * 1 (a row of one byte) up, both encodings, the packet stream's codes checked byte by byte. */
+static void test_packed_formats(void **state)
+{
+    (void)state;
+    static uint8_t txmem[20000], rxmem[80000], px[4096];
+    assert_int_equal(shade_wire_format_code(SHADE_GRAY4), 0x04);
+    assert_int_equal(shade_wire_format_code(SHADE_MONO1), 0x01);
+    assert_int_equal(shade_wire_format_of(0x04), SHADE_GRAY4);
+    assert_int_equal(shade_wire_format_of(0x01), SHADE_MONO1);
+    for (int fi = 0; fi < 2; fi++)
+        for (uint8_t enc = 0; enc <= 1; enc++)
+            for (uint32_t w = 1; w <= 4096; w += (w < 40 ? 1 : 331)) {
+                const shade_format f = fi ? SHADE_MONO1 : SHADE_GRAY4;
+                const uint32_t bytes = fi ? (w + 7) / 8 : (w + 1) / 2; /* the row's bytes, written out */
+                for (uint32_t i = 0; i < bytes; i++) /* runs with jumps, so delta has work */
+                    px[i] = (uint8_t)(i % 7 == 0 ? rnd() : i ? px[i - 1] : 0x5A);
+                wirebuf wb = {NULL, 0, 0};
+                shade_wire_tx tx;
+                assert_int_equal(shade_wire_tx_init(&tx, txmem, 200, 0, SHADE_WIRE_ONE_WAY, enc, buf_write, NULL, &wb),
+                                 SHADE_WIRE_OK);
+                assert_int_equal(shade_wire_tx_hello(&tx, (uint16_t)w, 3, f), SHADE_WIRE_OK);
+                const shade_sink s = shade_wire_sink(&tx);
+                assert_int_equal(s.begin_frame(s.user, (uint16_t)w, 3, f), 0);
+                for (uint16_t y = 0; y < 3; y++)
+                    assert_int_equal(s.write_row(s.user, y, px, (uint16_t)w), 0);
+                assert_int_equal(s.end_frame(s.user), 0);
+                collected *c = calloc(1, sizeof *c);
+                shade_wire_rx rx;
+                shade_wire_rx_init(&rx, rxmem, 200, 4096, 4096, collect, c);
+                shade_wire_rx_feed(&rx, wb.b, wb.n);
+                for (int e = 0; e < SHADE_WIRE_E_COUNT; e++)
+                    assert_int_equal(rx.errors[e], 0);
+                assert_int_equal(c->last[SHADE_WIRE_FRAME_BEGIN].format, f);
+                assert_int_equal(c->last[SHADE_WIRE_FRAME_BEGIN].width, w);
+                assert_int_equal(rx.row_units, bytes);
+                assert_memory_equal(c->row, px, bytes);
                 assert_true(c->last[SHADE_WIRE_FRAME_END].crc_ok);
                 assert_int_equal(c->last[SHADE_WIRE_FRAME_END].rows_missing, 0);
                 assert_int_equal(rx.frames_ok, 1);
@@ -267,6 +313,22 @@ static void test_decoder_errors(void **state)
     assert_int_equal(missing[0], 0);
     assert_int_equal(missing[7], 7);
     assert_string_equal(shade_wire_error_name(SHADE_WIRE_E_CRC), "bad CRC");
+    /* a GRAY4 frame 16 pixels wide has 8 bytes a row: a ROW of bytes 7..8 is out of range,
+     * though 9 pixels from 7 would fit its width; bytes 0..7 are a whole row */
+    rx.formats = 8; /* GRAY4 only */
+    const uint8_t begin4[] = {0, 9, 0, 16, 0, 2, SHADE_WIRE_FMT_GRAY4};
+    const uint16_t s4 = (uint16_t)(seq + 7);
+    shade_wire_rx_feed(&rx, b, hand_packet(b, SHADE_WIRE_FRAME_BEGIN, s4, begin4, sizeof begin4, 0));
+    assert_int_equal(rx.row_units, 8);
+    const uint32_t range_before = rx.errors[SHADE_WIRE_E_RANGE];
+    const uint8_t past[] = {0, 9, 0, 0, 0, 7, 0, 2, 0, 0x12, 0x34};
+    shade_wire_rx_feed(&rx, b, hand_packet(b, SHADE_WIRE_ROW, (uint16_t)(s4 + 1), past, sizeof past, 0));
+    assert_int_equal(rx.errors[SHADE_WIRE_E_RANGE], range_before + 1);
+    const uint8_t whole[] = {0, 9, 0, 0, 0, 0, 0, 8, 0, 1, 2, 3, 4, 5, 6, 7, 8};
+    const unsigned rows4 = c->rows;
+    shade_wire_rx_feed(&rx, b, hand_packet(b, SHADE_WIRE_ROW, (uint16_t)(s4 + 2), whole, sizeof whole, 0));
+    assert_int_equal(c->rows, rows4 + 1);
+    assert_true(c->last[SHADE_WIRE_ROW].row_complete);
     free(c);
 }
 
@@ -321,6 +383,7 @@ int main(void)
         cmocka_unit_test(test_crc_check_values), cmocka_unit_test(test_cobs),
         cmocka_unit_test(test_delta_round_trip), cmocka_unit_test(test_packets_round_trip),
         cmocka_unit_test(test_decoder_errors),
+        cmocka_unit_test(test_packed_formats),
     };
     return cmocka_run_group_tests_name("wire", tests, NULL, NULL);
 }

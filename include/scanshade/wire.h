@@ -22,7 +22,8 @@
  *                    encodings:u8 window:u8
  *                    The sender's offer, or the display's answer: mode 0 one-way, 1 reliable;
  *                    format a SHADE_WIRE_FMT_* code (the MIPI DCS COLMOD values 0x55 RGB565,
- *                    0x77 RGB888, and 0x11 for gray8); encodings a bit set (1 raw, 2 delta);
+ *                    0x77 RGB888, 0x11 for gray8, and the bits a pixel for the packed panel
+ *                    formats: 0x04 GRAY4, 0x01 MONO1); encodings a bit set (1 raw, 2 delta);
  *                    window the most unacknowledged packets the sender may have in flight.
  *  0x02 FRAME_BEGIN  frame:u16 width:u16 height:u16 format:u8
  *  0x03 ROW          frame:u16 y:u16 x:u16 count:u16 encoding:u8 data...
@@ -31,6 +32,10 @@
  *                    significant byte first. encoding 1 delta: see shade_wire_delta_encode().
  *                    A row longer than a packet holds travels as several ROW packets with
  *                    rising x; a row is complete when its pixels 0..width-1 have arrived.
+ *                    GRAY4 and MONO1 pack several pixels a byte, so for them x and count
+ *                    count bytes of the packed row (shade_wire_row_units(): its
+ *                    shade_format_row_bytes()), and the delta code takes each byte as a gray8
+ *                    pixel.
  *  0x04 FRAME_END    frame:u16 rows:u16 crc32:u32
  *                    crc32 is CRC-32 (IEEE, reflected, "123456789" gives 0xCBF43926) over the
  *                    raw pixel bytes of rows 0..height-1 in order: an end-to-end check.
@@ -89,7 +94,10 @@ enum {
     SHADE_WIRE_HELLO = 1, SHADE_WIRE_FRAME_BEGIN = 2, SHADE_WIRE_ROW = 3, SHADE_WIRE_FRAME_END = 4,
     SHADE_WIRE_ACK = 5, SHADE_WIRE_RESEND = 6, SHADE_WIRE_LOG = 7
 };
-enum { SHADE_WIRE_FMT_GRAY8 = 0x11, SHADE_WIRE_FMT_RGB565 = 0x55, SHADE_WIRE_FMT_RGB888 = 0x77 };
+enum {
+    SHADE_WIRE_FMT_GRAY8 = 0x11, SHADE_WIRE_FMT_RGB565 = 0x55, SHADE_WIRE_FMT_RGB888 = 0x77,
+    SHADE_WIRE_FMT_GRAY4 = 0x04, SHADE_WIRE_FMT_MONO1 = 0x01
+};
 enum { SHADE_WIRE_RAW = 0, SHADE_WIRE_DELTA = 1 };          /* ROW encodings */
 enum { SHADE_WIRE_ONE_WAY = 0, SHADE_WIRE_RELIABLE = 1 };   /* modes */
 
@@ -107,6 +115,17 @@ long shade_cobs_decode(const uint8_t *in, size_t n, uint8_t *out);
 
 int shade_wire_format_code(shade_format f);   /* SHADE_WIRE_FMT_*, or 0 */
 shade_format shade_wire_format_of(int code);  /* 0 when unknown */
+
+/* What a ROW's x and count count in format f: pixels, or for GRAY4 and MONO1 bytes of the
+ * packed row. units: how many a row of `width` pixels has; bytes: the bytes of one. */
+static inline uint32_t shade_wire_row_units(shade_format f, uint16_t width)
+{
+    return shade_format_bytes(f) ? width : shade_format_row_bytes(f, width);
+}
+static inline unsigned shade_wire_unit_bytes(shade_format f)
+{
+    return shade_format_bytes(f) ? shade_format_bytes(f) : 1u;
+}
 
 /* ---- the delta row code ---------------------------------------------------------------- *
  * Made for shaded rows, where a Gouraud ramp moves each channel by at most one step a pixel.
@@ -254,7 +273,7 @@ size_t shade_wire_rx_size(uint16_t max_packet, uint16_t max_width, uint16_t max_
 typedef struct shade_wire_rx {
     /* settings */
     uint16_t max_packet, max_width, max_height;
-    uint8_t formats;              /* bit set: 1 gray8, 2 RGB565, 4 RGB888 */
+    uint8_t formats;              /* bit set: 1 gray8, 2 RGB565, 4 RGB888, 8 GRAY4, 16 MONO1 */
     uint8_t encodings;            /* bit set: 1 raw, 2 delta */
     uint8_t reliable;             /* accept only the next seq; answer with ACK / RESEND */
     shade_wire_event_fn on_event;
@@ -263,12 +282,14 @@ typedef struct shade_wire_rx {
     void *reply_user;             /* for reply */
     /* state */
     uint8_t *pkt, *dec, *row;
-    uint16_t *row_next_x;         /* per row: pixels received from x = 0 in order */
+    uint16_t *row_next_x;         /* per row: pixels (units, shade_wire_row_units()) received
+                                     from x = 0 in order */
     size_t len;
     uint8_t overflow, synced;
     uint8_t in_frame;
     uint16_t frame, width, height;
     shade_format format;
+    uint16_t row_units;           /* a row's pixels, or bytes for GRAY4 and MONO1 */
     uint32_t crc;                 /* CRC-32 of the complete rows, in order */
     uint16_t crc_rows;            /* rows 0..crc_rows-1 are in crc */
     uint16_t next_seq, last_seq;
