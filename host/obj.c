@@ -495,6 +495,16 @@ int obj_read(FILE *f, const char *name, const obj_options *opt, host_mesh *out, 
         out->poly_start = starts.p;
         out->mesh = (shade_mesh){out->positions, out->normals, out->indices, out->poly_start,
                                  (uint32_t)vpos.n, (uint32_t)starts.n - 1, 0};
+        /* polygons all of one size need no offsets (the renderer then finds polygon p at
+         * p * size without a lookup) */
+        const uint32_t *sp = out->poly_start;
+        uint32_t one = out->mesh.polygon_count ? sp[1] - sp[0] : 0;
+        for (uint32_t q = 1; one && q < out->mesh.polygon_count; q++)
+            one = sp[q + 1] - sp[q] == one ? one : 0;
+        if (one) {
+            out->mesh.poly_start = NULL;
+            out->mesh.poly_size = (uint8_t)one; /* at most SHADE_MAX_POLY_VERTS */
+        }
         info->own_normals = all_vn;
         if (!all_vn && !fn && !shapes_compute_normals(out))
             rc = fail(&p, p.line, "out of memory");
