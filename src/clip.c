@@ -82,18 +82,20 @@ unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int3
 }
 
 /* Attributes of mesh vertex v of object o, in the formats set-up takes. */
-static void vertex_attrs(const frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
+static void vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
 {
     const vcache *c = &f->vc[o->first_vertex + v];
+    if (f->s->shading == SHADE_GOURAUD ? c->a.rgb[0] == VC_UNLIT_RGB : c->a.n_q14[0] == VC_UNLIT_N)
+        shade__vertex_shade(f, o, m, v); /* its first use this frame */
     if (f->s->shading == SHADE_GOURAUD && f->format == SHADE_RGB565) {
         /* q8_8 of 255 to q5_16 of 31 (q6_16 of 63): times 2^8 31 / 255, as 7967 / 2^8 (2^8 63 / 255
          * as 16191 / 2^8), within 1/500 of an output step; the product stays under 2^31 */
-        a[0] = (int32_t)(((uint32_t)c->a.rgb_q8[0] * 7967u + 128u) >> 8);
-        a[1] = (int32_t)(((uint32_t)c->a.rgb_q8[1] * 16191u + 128u) >> 8);
-        a[2] = (int32_t)(((uint32_t)c->a.rgb_q8[2] * 7967u + 128u) >> 8);
+        a[0] = (int32_t)(((uint32_t)c->a.rgb[0] * 7967u + 128u) >> 8);
+        a[1] = (int32_t)(((uint32_t)c->a.rgb[1] * 16191u + 128u) >> 8);
+        a[2] = (int32_t)(((uint32_t)c->a.rgb[2] * 7967u + 128u) >> 8);
     } else if (f->s->shading == SHADE_GOURAUD) {
         for (int k = 0; k < 3; k++)
-            a[k] = (int32_t)c->a.rgb_q8[k] * 256;
+            a[k] = (int32_t)c->a.rgb[k] * 256;
     } else if (f->s->shading == SHADE_PHONG) {
         for (int k = 0; k < 3; k++)
             a[k] = (int32_t)c->a.n_q14[k] * 65536;
@@ -113,7 +115,7 @@ static void vertex_attrs(const frame *f, const objstate *o, const shade_mesh *m,
 /* Assembles polygon p of object oi into screen vertices, with their attributes when
  * with_attrs (the polygon pass needs only positions). Returns BUILD_DRAW with *n set, or why
  * it is not drawn. *clipped says whether it went through the clipper. */
-int shade__build_polygon(const frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert *pv, unsigned *n,
+int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert *pv, unsigned *n,
                          int *clipped)
 {
     const objstate *o = &f->obj[oi];

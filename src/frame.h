@@ -53,16 +53,34 @@
 enum { CLIP_NEAR = 1, CLIP_LEFT = 2, CLIP_RIGHT = 4, CLIP_BOTTOM = 8, CLIP_TOP = 16 };
 
 /* Per vertex, once a frame: 12 bytes. A vertex outside the near plane or the guard band has
- * x == VC_CLIPPED and its outcode bits in y. */
+ * x == VC_CLIPPED and its outcode bits in y. A vertex is lit (Gouraud) or given its eye-space
+ * normal (Phong) only when a polygon that is drawn first needs it: until then its first
+ * attribute holds VC_UNLIT_RGB or VC_UNLIT_N, values neither can take, so the back faces' and
+ * the off-screen vertices of a mesh are never lit. */
 #define VC_CLIPPED INT16_MIN
+#define VC_UNLIT_RGB 0xFFFFu    /* above 255 in q8_8 */
+#define VC_UNLIT_N INT16_MIN    /* below -1 in q2_14 */
 typedef struct vcache {
     int16_t x, y;       /* q12_4, from the frame's centre */
     uint16_t z;         /* z16 */
     union {
-        uint16_t rgb_q8[3]; /* Gouraud: lit intensity, q8_8 display units */
+        uint16_t rgb[3];    /* Gouraud: lit intensity, q8_8 display units */
         int16_t n_q14[3];   /* Phong: unit normal in eye space */
     } a;
 } vcache;
+
+/* What the illumination model's fast path (illum.h) reads, in the form it reads it: copied
+ * into locals once per row for the pixel loops (through the row's byte and depth stores the
+ * compiler must otherwise assume it changes and reload it), kept per object for vertices. */
+typedef struct fast_lights {
+    unsigned count;
+    uint32_t shininess;
+    uint32_t pow_zero;                 /* R.V up to this (q1_15) has a specular term of 0 */
+    int32_t ambient[3];
+    int32_t dir[SHADE_MAX_LIGHTS][3];  /* unit, q1_15 */
+    int32_t diffuse[SHADE_MAX_LIGHTS][3], specular[SHADE_MAX_LIGHTS][3];
+    uint8_t has_specular[SHADE_MAX_LIGHTS];
+} fast_lights;
 
 /* Per object, once a frame. */
 typedef struct objstate {
@@ -75,6 +93,8 @@ typedef struct objstate {
     uint8_t phong_fast;
     int32_t dir_q15[SHADE_MAX_LIGHTS][3];
     uint32_t pow_zero;        /* pow_q15_zero_max(shininess), illum.h */
+    fast_lights fl;           /* for vertices, when phong_fast */
+    uint8_t fl_spec;          /* one of them has a specular term */
     uint32_t first_vertex;    /* into the vertex cache */
     uint32_t first_polygon;   /* into the bucket links */
 } objstate;
@@ -239,6 +259,7 @@ void shade__set_next_polygon(frame *f, uint32_t g, int32_t next);
 /* vertex.c */
 void shade__object_setup(frame *f);
 void shade__vertex_pass(frame *f);
+void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint32_t v);
 void shade__eye_point(const objstate *o, shade_vec3 p, int64_t e[3]);
 void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z);
 shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n);
@@ -247,7 +268,7 @@ shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n);
 enum { BUILD_DRAW, BUILD_CULLED, BUILD_SKIPPED };
 unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int32_t (*attrs)[MAX_ATTRS],
                              unsigned n, uint8_t planes, unsigned nattr, pvert *out);
-int shade__build_polygon(const frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert *pv, unsigned *n,
+int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert *pv, unsigned *n,
                          int *clipped);
 
 /* setup.c */

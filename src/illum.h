@@ -51,18 +51,6 @@ static inline uint32_t pow_q15_zero_max(uint32_t n)
     return lo;
 }
 
-/* What the fast path reads per pixel, copied into locals once per span: through the row's
- * byte and depth stores the compiler must otherwise assume they change and reload them. */
-typedef struct fast_lights {
-    unsigned count;
-    uint32_t shininess;
-    uint32_t pow_zero;                 /* R.V up to this (q1_15) has a specular term of 0 */
-    int32_t ambient[3];
-    int32_t dir[SHADE_MAX_LIGHTS][3];  /* unit, q1_15 */
-    int32_t diffuse[SHADE_MAX_LIGHTS][3], specular[SHADE_MAX_LIGHTS][3];
-    uint8_t has_specular[SHADE_MAX_LIGHTS];
-} fast_lights;
-
 ILLUM_INLINE void fast_lights_load(fast_lights *fl, const objstate *o)
 {
     const shade_lighting *l = &o->light;

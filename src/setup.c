@@ -232,13 +232,8 @@ uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p)
     n = shade__eye_normal(o, n);
     uint32_t r, g, b;
     if (o->phong_fast) { /* directional lights, viewer at infinity: the vertices' fast model */
-        fast_lights fl;
-        fast_lights_load(&fl, o);
-        int spec = 0;
-        for (unsigned l = 0; l < fl.count; l++)
-            spec |= fl.has_specular[l];
         uint32_t rgb[3]; /* q8_16 with half a step added */
-        phong_fast(&fl, fl.count, spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        phong_fast(&o->fl, o->fl.count, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
         r = rgb[0] >> 16, g = rgb[1] >> 16, b = rgb[2] >> 16;
     } else {
         int64_t e[3];

@@ -66,6 +66,10 @@ void shade__object_setup(frame *f)
             o->dir_q15[l][1] = shade_asr(d.y + 1, 1);
             o->dir_q15[l][2] = shade_asr(d.z + 1, 1);
         }
+        fast_lights_load(&o->fl, o);
+        o->fl_spec = 0;
+        for (unsigned l = 0; l < o->fl.count; l++)
+            o->fl_spec |= o->fl.has_specular[l];
         o->first_vertex = vbase;
         o->first_polygon = pbase;
         vbase += ob->mesh->vertex_count;
@@ -177,21 +181,40 @@ int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out)
     return 1;
 }
 
+void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint32_t v)
+{
+    vcache *c = &f->vc[o->first_vertex + v];
+    const shade_vec3_q14 n = shade__eye_normal(o, m->normals[v]);
+    if (f->s->shading == SHADE_PHONG) {
+        c->a.n_q14[0] = n.x;
+        c->a.n_q14[1] = n.y;
+        c->a.n_q14[2] = n.z;
+    } else if (o->phong_fast) { /* directional lights, viewer at infinity: the fast model */
+        uint32_t rgb[3];        /* q8_16 with half a step added */
+        phong_fast(&o->fl, o->fl.count, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        for (int k = 0; k < 3; k++)
+            c->a.rgb[k] = (uint16_t)((rgb[k] - 32768u + 128u) >> 8);
+    } else {
+        int64_t e[3];
+        shade__eye_point(o, m->positions[v], e);
+        const shade_vec3 p = {(int32_t)e[0], (int32_t)e[1], (int32_t)e[2]};
+        const shade_vec3 n16 = {4 * n.x, 4 * n.y, 4 * n.z};
+        int32_t rgb[3];
+        shade_illuminate(&o->light, n16, p, rgb);
+        for (int k = 0; k < 3; k++)
+            c->a.rgb[k] = (uint16_t)((rgb[k] + 128) >> 8);
+    }
+}
+
 void shade__vertex_pass(frame *f)
 {
     const shade_scene *s = f->s;
+    /* what a vertex holds until a drawn polygon needs it lit (frame.h) */
+    const uint16_t unlit = s->shading == SHADE_GOURAUD ? VC_UNLIT_RGB : (uint16_t)VC_UNLIT_N;
     for (uint8_t i = 0; i < s->object_count; i++) {
         const objstate *o = &f->obj[i];
         const shade_mesh *m = s->objects[i].mesh;
         vcache *c = &f->vc[o->first_vertex];
-        /* Gouraud with directional lights and the viewer at infinity: the fast model */
-        fast_lights fl;
-        int spec = 0;
-        if (s->shading == SHADE_GOURAUD && o->phong_fast) {
-            fast_lights_load(&fl, o);
-            for (unsigned l = 0; l < fl.count; l++)
-                spec |= fl.has_specular[l];
-        }
         for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
             int64_t e[3];
             shade__eye_point(o, m->positions[v], e);
@@ -209,26 +232,7 @@ void shade__vertex_pass(frame *f)
                 c->y = clip;
                 c->z = 0;
             }
-            if (s->shading == SHADE_FLAT)
-                continue;
-            const shade_vec3_q14 n = shade__eye_normal(o, m->normals[v]);
-            if (s->shading == SHADE_GOURAUD && o->phong_fast) {
-                uint32_t rgb[3]; /* q8_16 with half a step added */
-                phong_fast(&fl, fl.count, spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
-                for (int k = 0; k < 3; k++)
-                    c->a.rgb_q8[k] = (uint16_t)((rgb[k] - 32768u + 128u) >> 8);
-            } else if (s->shading == SHADE_GOURAUD) {
-                const shade_vec3 p = {(int32_t)e[0], (int32_t)e[1], (int32_t)e[2]};
-                const shade_vec3 n16 = {4 * n.x, 4 * n.y, 4 * n.z};
-                int32_t rgb[3];
-                shade_illuminate(&o->light, n16, p, rgb);
-                for (int k = 0; k < 3; k++)
-                    c->a.rgb_q8[k] = (uint16_t)((rgb[k] + 128) >> 8);
-            } else {
-                c->a.n_q14[0] = n.x;
-                c->a.n_q14[1] = n.y;
-                c->a.n_q14[2] = n.z;
-            }
+            c->a.rgb[0] = unlit;
         }
     }
 }
