@@ -33,7 +33,7 @@ static int left_of(const tri_rec *a, const tri_rec *b)
 }
 
 #define SORT_STEPS 24
-#define SORT_MIN_ROWS 3
+#define SORT_MIN_ROWS 8
 
 void shade__activate(frame *f, uint32_t g, int32_t row)
 {
@@ -75,7 +75,7 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
      * row's last insertion when that lies to the left, and gives up after SORT_STEPS records
      * (a big mesh's long list would cost more to search than its small spans save). */
     uint16_t prev = NIL, k = f->head_rec;
-    if (h->y_last - row < SORT_MIN_ROWS) { /* a sliver of a row or two: its few pixels gain less */
+    if (h->y_last - row < SORT_MIN_ROWS) { /* a few rows: the search costs more than they gain */
         h->next = f->head_rec;
         f->head_rec = i;
         return;
