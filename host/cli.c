@@ -47,7 +47,9 @@ static const char send_usage[] =
     "  --window N         reliable: packets in flight, 1..32 (default 16)\n"
     "  --timeout-ms N     reliable: resend after N ms without an answer (default 200)\n"
     "  --packet N         largest packet in bytes (default 1024)\n"
-    "  --repeat N         send the frames N times (default 1)\n";
+    "  --repeat N         send the frames N times (default 1)\n"
+    "  --spin N           N frames a turn: each object turns 1/N of a full turn about its own\n"
+    "                     vertical axis from one frame to the next (with --repeat, N each time)\n";
 
 static const char *const mode_name[3] = {"flat", "gouraud", "phong"};
 
@@ -112,10 +114,11 @@ static int cmd_send(int argc, char **argv)
         {"encoding", required_argument, 0, 'e'}, {"reliable", no_argument, 0, 'r'},
         {"window", required_argument, 0, 'w'},   {"timeout-ms", required_argument, 0, 't'},
         {"packet", required_argument, 0, 'k'},   {"repeat", required_argument, 0, 'n'},
-        {"help", no_argument, 0, 'h'},           {0, 0, 0, 0},
+        {"spin", required_argument, 0, 'S'},     {"help", no_argument, 0, 'h'},
+        {0, 0, 0, 0},
     };
     char spec[4200] = "-";
-    int baud = 921600, reliable = 0, window = 16, timeout_ms = 200, packet = 1024, repeat = 1;
+    int baud = 921600, reliable = 0, window = 16, timeout_ms = 200, packet = 1024, repeat = 1, spin = 0;
     int first = 0, last = 2;
     unsigned w = 320, h = 240;
     shade_format format = SHADE_RGB565;
@@ -167,6 +170,7 @@ static int cmd_send(int argc, char **argv)
                 return 2;
             break;
         case 'n': if (!args_int("scanshade send", "--repeat", optarg, 1, 1000000, &repeat)) return 2; break;
+        case 'S': if (!args_int("scanshade send", "--spin", optarg, 1, 65536, &spin)) return 2; break;
         case 'h': fputs(send_usage, stdout); return 0;
         default: fputs(send_usage, stderr); return 2;
         }
@@ -206,13 +210,21 @@ static int cmd_send(int argc, char **argv)
     int rc = 0;
     uint32_t sent = 0;
     int restarts = 0;
-    for (int r = 0; r < repeat && rc == 0; r++)
+    /* --spin: frames 0..N-1 of a turn, each a frame of every mode asked for */
+    const int turn_frames = spin ? spin : 1;
+    for (int r = 0; r < repeat * turn_frames && rc == 0; r++)
         for (int m = first; m <= last && rc == 0; m++) {
             host_scene hs;
             if (!scene_demo(&hs, (shade_shading)m, (uint16_t)w, (uint16_t)h)) {
                 fprintf(stderr, "scanshade send: out of memory\n");
                 rc = 1;
                 break;
+            }
+            if (spin) { /* turned about its own vertical axis: the yaw before its own rotation */
+                const uint32_t turns_q16 = (uint32_t)(((uint64_t)(r % turn_frames) << 16) / (uint64_t)turn_frames);
+                const shade_mat3 yaw = shade_mat3_rotate(1, turns_q16);
+                for (uint8_t k = 0; k < hs.scene.object_count; k++)
+                    hs.objects[k].model.rot = shade_mat3_mul(&yaw, &hs.objects[k].model.rot);
             }
             shade_work_dims d;
             shade_scene_dims(&hs.scene, (uint16_t)w, (uint16_t)h, format, &d);

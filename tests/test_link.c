@@ -364,6 +364,28 @@ static void test_packed_formats_end_to_end(void **state)
     }
 }
 
+/* send --spin N: N frames a turn. With --repeat 2 the fifth frame is the first again (a full
+ * turn later, byte for byte), the second differs from the first, and the first is the frame
+ * send makes without --spin (a turn of 0 changes nothing). */
+static void test_send_spin(void **state)
+{
+    (void)state;
+    char err[4000];
+    const int st = sh_status("d=$(mktemp -d); mkdir $d/a $d/b; "
+                             "$B/scanshade send --spin 4 --repeat 2 --shading gouraud --size 64x48 2>/dev/null | "
+                             "$B/scanshade-display --stdin --out $d/a --quiet && "
+                             "$B/scanshade send --shading gouraud --size 64x48 2>/dev/null | "
+                             "$B/scanshade-display --stdin --out $d/b --quiet 2>/dev/null && "
+                             "cmp $d/a/frame-0001.png $d/a/frame-0005.png >&2 && "
+                             "cmp $d/a/frame-0001.png $d/b/frame-0001.png >&2 && "
+                             "! cmp -s $d/a/frame-0001.png $d/a/frame-0002.png && "
+                             "! cmp -s $d/a/frame-0002.png $d/a/frame-0003.png; s=$?; rm -rf $d; exit $s",
+                             err, sizeof err);
+    print_message("send --spin 4 --repeat 2: exit %d: %s", st, err);
+    assert_int_equal(st, 0);
+    assert_non_null(strstr(err, "8 frame(s) complete"));
+}
+
 static void test_unix_socket_reliable(void **state)
 {
     (void)state;
@@ -435,6 +457,7 @@ int main(int argc, char **argv)
         cmocka_unit_test(test_pty_processes_reliable),
         cmocka_unit_test(test_unix_socket_reliable),
         cmocka_unit_test(test_packed_formats_end_to_end),
+        cmocka_unit_test(test_send_spin),
         cmocka_unit_test(test_silent_peers_time_out),
         cmocka_unit_test(test_pty_without_shim),
         cmocka_unit_test(test_pty_waits_for_a_sender),
