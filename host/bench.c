@@ -11,6 +11,7 @@
 #include "image.h"
 #include "linksim.h"
 #include "obj.h"
+#include "scanshade/panel.h"
 #include "scanshade/wire.h"
 #include "scene.h"
 #include <math.h>
@@ -307,13 +308,13 @@ static void model_figures(const char *self)
  * nanosecond, so the ticks are exact and repeatable); the figures come from its LOG packets. */
 static void firmware_figures(const char *self)
 {
-    static const struct { const char *board, *machine; double instr_per_tick; const char *target; } boards[] = {
-        {"mps2-an385", "mps2-an385", 40.0, "gouraud <= 100, phong <= 400"},
-        {"mps2-an386", "mps2-an386", 40.0, ""},
-        {"mps2-an500", "mps2-an500", 40.0, ""},
-        {"microbit", "microbit", 62.5, "gouraud <= 200"},
-        {"sphere-m3", "mps2-an385", 40.0, "reference sphere, Cortex-M3 code: <= 50"},
-        {"sphere-m0", "mps2-an385", 40.0, "reference sphere, Cortex-M0 code: <= 100"}};
+    static const struct { const char *board, *machine; double instr_per_tick, mhz; const char *target; } boards[] = {
+        {"mps2-an385", "mps2-an385", 40.0, 25.0, "gouraud <= 100, phong <= 400"},
+        {"mps2-an386", "mps2-an386", 40.0, 25.0, ""},
+        {"mps2-an500", "mps2-an500", 40.0, 25.0, ""},
+        {"microbit", "microbit", 62.5, 16.0, "gouraud <= 200"},
+        {"sphere-m3", "mps2-an385", 40.0, 25.0, "reference sphere, Cortex-M3 code: <= 50"},
+        {"sphere-m0", "mps2-an385", 40.0, 25.0, "reference sphere, Cortex-M0 code: <= 100"}};
     char dir[4096];
     snprintf(dir, sizeof dir, "%s", self);
     char *slash = strrchr(dir, '/');
@@ -346,11 +347,56 @@ static void firmware_figures(const char *self)
                    boards[b].target[0] ? " (target: " : "", boards[b].target, boards[b].target[0] ? ")" : "");
             printf("bench: fw_%s_%s_bytes_per_frame %u bytes (render and send: %u ticks, the link's speed under QEMU)\n",
                    board, mode, bytes, sent);
+            /* frames a second on the real chip at its clock, one instruction a cycle (the
+             * icount figure; flash wait states and multi-cycle loads make it slower) */
+            printf("bench: fw_%s_%s_fps_at_%.0f_mhz %.1f frames/s (rendering alone, 1 instruction a cycle)\n", board,
+                   mode, boards[b].mhz, boards[b].mhz * 1e6 / (ticks * boards[b].instr_per_tick));
             if (frame == 3)
                 printf("bench: fw_%s_work_area %u bytes, stack high-water %u bytes\n", board, work, stack);
         }
         if (p)
             pclose(p);
+    }
+}
+
+/* ---- panel bus time ------------------------------------------------------------------------ */
+
+typedef struct bus_count { uint64_t bytes; } bus_count;
+static int bc_command(void *u, uint8_t c) { (void)c; ((bus_count *)u)->bytes++; return 0; }
+static int bc_data(void *u, const uint8_t *p, uint32_t n) { (void)p; ((bus_count *)u)->bytes += n; return 0; }
+static void bc_delay(void *u, uint32_t ms) { (void)u, (void)ms; }
+
+/* Bytes on the SPI bus for one full frame through each panel driver (commands and data, the
+ * init table aside), and the time they take at a stated clock: 8 bits a byte, no gaps. The
+ * clocks are the ones the issue names, not the controllers' limits. */
+static void panel_figures(void)
+{
+    static const struct { const shade_panel_desc *d; double mhz; } panels[] = {
+        {&shade_panel_st7735_128x160, 8.0}, {&shade_panel_st7735_80x160, 8.0}, {&shade_panel_ili9341, 40.0},
+        {&shade_panel_st7789_240x240, 40.0}, {&shade_panel_st7789_240x320, 40.0}, {&shade_panel_ssd0323, 8.0},
+        {&shade_panel_ssd1306, 8.0}};
+    static uint8_t row[2 * 320], page[320];
+    for (size_t k = 0; k < sizeof panels / sizeof panels[0]; k++) {
+        const shade_panel_desc *d = panels[k].d;
+        bus_count bc = {0};
+        const shade_bus bus = {&bc, bc_command, bc_data, NULL, bc_delay};
+        shade_panel p;
+        if (shade_panel_init(&p, d, &bus, 0, page) != SHADE_PANEL_OK) {
+            printf("bench: panel_%s init failed\n", d->name);
+            continue;
+        }
+        bc.bytes = 0;
+        int bad = p.sink.begin_frame(p.sink.user, d->width, d->height, (shade_format)d->format);
+        for (uint16_t y = 0; y < d->height && !bad; y++)
+            bad = p.sink.write_row(p.sink.user, y, row, d->width);
+        bad = bad || (p.sink.end_frame && p.sink.end_frame(p.sink.user));
+        if (bad) {
+            printf("bench: panel_%s frame failed\n", d->name);
+            continue;
+        }
+        printf("bench: panel_%s_bus_bytes_per_frame %llu bytes, %.2f ms at %.0f MHz SPI (%ux%u)\n", d->name,
+               (unsigned long long)bc.bytes, (double)bc.bytes * 8.0 / (panels[k].mhz * 1e3), panels[k].mhz, d->width,
+               d->height);
     }
 }
 
@@ -531,6 +577,7 @@ int main(int argc, char **argv)
         printf("bench: wire_decoder_instructions_per_byte %.2f instr/B\n",
                (double)(counts[1] - counts[0]) / (double)(bytes / 200 * 10));
     firmware_figures(argv[0]);
+    panel_figures();
     model_figures(argv[0]);
     return 0;
 }
