@@ -207,7 +207,7 @@ $(eval $(call FW_BOARD,sphere-m0,cortex-m0,firmware/boards/mps2.c,mps2.ld,320,24
 LM3S_SRC := firmware/startup.c firmware/oled.c firmware/boards/lm3s6965.c
 $(FW_DIR)/lm3s6965evb/scene.c: build/scanshade
 	@mkdir -p $(@D)
-	build/scanshade scene2c demo --size 128x64 --name fw_scene -o $@
+	build/scanshade scene2c demo --size 128x64 --name fw_scene --spin 12 -o $@
 $(FW_DIR)/lm3s6965evb/scanshade.elf: $(LM3S_SRC) $(FW_DIR)/lm3s6965evb/scene.c firmware/link/lm3s6965.ld build/cortex-m3/libscanshade.a $(wildcard include/scanshade/*.h firmware/*.h)
 	$(ARM_CC) $(FW_CFLAGS) -mcpu=cortex-m3 -DBOARD_NAME='"lm3s6965evb"' $(FW_LDFLAGS) -Tfirmware/link/lm3s6965.ld \
 	  -Wl,-Map=$(@:.elf=.map) -o $@ $(LM3S_SRC) $(FW_DIR)/lm3s6965evb/scene.c -Lbuild/cortex-m3 -lscanshade -lc -lgcc

@@ -1,7 +1,8 @@
 /* oled.c - the firmware for a board with an SSD0323 OLED: the scene rendered in GRAY8, one
  * row at a time, through Floyd-Steinberg dithering to GRAY4 and the SSD0323 driver to the
- * panel; then a LOG packet over the UART with the frame's figures, "done" at the end, and the
- * board waits (the test reads the panel back before it stops QEMU). */
+ * panel, SPIN_FRAMES frames of its objects turning once; then a LOG packet over the UART with
+ * the last frame's figures and the spin's, "done" at the end, and the board waits (the test
+ * reads the panel back, the last frame, before it stops QEMU). */
 #include "board.h"
 #include "oled.h"
 #include "text.h"
@@ -17,6 +18,9 @@ uint32_t stack_high_water(void);
 #define W 128
 #define H 64
 #define MAX_PACKET 256
+#ifndef SPIN_FRAMES
+#define SPIN_FRAMES 12u /* a turn in 30-degree steps */
+#endif
 
 static uint8_t tx_mem[SHADE_WIRE_TX_SIZE(MAX_PACKET, 0)] __attribute__((aligned(4)));
 
@@ -40,13 +44,26 @@ int main(void)
     shade_dither_sink ds;
     shade_dither_init(&ds, &panel.sink, SHADE_GRAY4, SHADE_DITHER_DIFFUSION, W, err, row);
     const shade_target target = {W, H, SHADE_GRAY8, &ds.sink};
+    /* The objects spin: SPIN_FRAMES frames of a full turn about each one's vertical axis,
+     * the last at a whole turn, which is the scene as it was (the test compares that one). */
+    static shade_object objs[SHADE_MAX_OBJECTS];
     shade_stats st;
     shade_scene s = fw_scene;
     s.shading = SHADE_PHONG;
-    const uint32_t t0 = board.ticks();
-    const shade_status r = pi == SHADE_PANEL_OK ? shade_render(&s, &target, fw_scene_work, fw_scene_work_size, &st)
-                                                : SHADE_ERR_SINK;
-    const uint32_t ticks = board.ticks() - t0;
+    s.objects = objs;
+    shade_status r = pi == SHADE_PANEL_OK ? SHADE_OK : SHADE_ERR_SINK;
+    uint32_t ticks = 0, total = 0;
+    for (uint32_t f = 1; f <= SPIN_FRAMES && r == SHADE_OK; f++) {
+        const shade_mat3 yaw = shade_mat3_rotate(1, (f % SPIN_FRAMES) * 65536u / SPIN_FRAMES);
+        for (uint8_t k = 0; k < s.object_count; k++) {
+            objs[k] = fw_scene.objects[k];
+            objs[k].model.rot = shade_mat3_mul(&yaw, &fw_scene.objects[k].model.rot);
+        }
+        const uint32_t t0 = board.ticks();
+        r = shade_render(&s, &target, fw_scene_work, fw_scene_work_size, &st);
+        ticks = board.ticks() - t0;
+        total += ticks;
+    }
     char msg[200], *o = msg;
     o = put_s(o, board.name);
     o = put_s(o, r == SHADE_OK ? " oled phong: ticks " : " oled phong: FAILED, ticks ");
@@ -57,7 +74,11 @@ int main(void)
     o = put_u(o, fw_scene_work_size);
     o = put_s(o, " stack ");
     o = put_u(o, stack_high_water());
-    o = put_s(o, " done");
+    o = put_s(o, " spin ");
+    o = put_u(o, SPIN_FRAMES);
+    o = put_s(o, " frames in ");
+    o = put_u(o, total);
+    o = put_s(o, " ticks done");
     *o = 0;
     shade_wire_tx_log(&tx, msg);
     for (;;) {

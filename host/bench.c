@@ -359,6 +359,36 @@ static void firmware_figures(const char *self)
     }
 }
 
+/* The lm3s6965evb's OLED image spins its objects through SPIN_FRAMES frames onto the emulated
+ * SSD0323 and logs "spin N frames in T ticks": frames a second at its 12 MHz SysTick clock
+ * (an instruction a virtual nanosecond, so a tick is 1000 / 12 instructions), with the panel's
+ * SPI transfers and dithering included. */
+static void oled_figures(const char *dir)
+{
+    char cmd[8192];
+    snprintf(cmd, sizeof cmd,
+             "d=$(mktemp -d); (timeout 120 qemu-system-arm -M lm3s6965evb -nographic -monitor none -semihosting "
+             "-icount shift=0 -kernel firmware/build/lm3s6965evb/scanshade.elf -serial unix:$d/s,server=on,wait=on "
+             ">/dev/null 2>&1 & echo $! > $d/pid); for i in $(seq 100); do [ -S $d/s ] && break; sleep 0.05; done; "
+             "timeout 60 %s/scanshade-display --connect $d/s --out $d --timeout 8 2>&1 | grep 'log:'; "
+             "kill $(cat $d/pid) 2>/dev/null; rm -rf $d", dir);
+    FILE *p = popen(cmd, "r");
+    char line[512];
+    while (p && fgets(line, sizeof line, p)) {
+        unsigned ticks, covered, work, stack, frames, total;
+        if (sscanf(line, "log: lm3s6965evb oled phong: ticks %u covered %u work %u stack %u spin %u frames in %u ticks",
+                   &ticks, &covered, &work, &stack, &frames, &total) != 6 || frames == 0)
+            continue;
+        const double instr = (double)total / frames * (1000.0 / 12.0);
+        printf("bench: fw_lm3s6965evb_oled_phong_spin %u frames, %.0f instructions a frame (render, dither, SPI)\n",
+               frames, instr);
+        printf("bench: fw_lm3s6965evb_oled_phong_fps_at_12_mhz %.1f frames/s (%.1f at 50 MHz; 1 instruction a cycle)\n",
+               12e6 / instr, 50e6 / instr);
+    }
+    if (p)
+        pclose(p);
+}
+
 /* ---- panel bus time ------------------------------------------------------------------------ */
 
 typedef struct bus_count { uint64_t bytes; } bus_count;
@@ -577,6 +607,14 @@ int main(int argc, char **argv)
         printf("bench: wire_decoder_instructions_per_byte %.2f instr/B\n",
                (double)(counts[1] - counts[0]) / (double)(bytes / 200 * 10));
     firmware_figures(argv[0]);
+    {
+        char dir[4096];
+        snprintf(dir, sizeof dir, "%s", argv[0]);
+        char *slash = strrchr(dir, '/');
+        if (slash)
+            *slash = 0;
+        oled_figures(dir);
+    }
     panel_figures();
     model_figures(argv[0]);
     return 0;

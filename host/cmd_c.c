@@ -75,17 +75,20 @@ static void emit_transform(FILE *f, const shade_transform *t)
 }
 
 static const char scene2c_help[] =
-    "usage: scanshade scene2c demo|small|sphere [--size WxH] [-o SCENE.c] [--name NAME]\n"
+    "usage: scanshade scene2c demo|small|sphere [--size WxH] [-o SCENE.c] [--name NAME] [--spin N]\n"
     "  writes a built-in scene (meshes, objects, lights, camera) as const C data for firmware:\n"
     "  demo is the sphere, torus and cube of make demo; small is a lighter sphere and cube for\n"
     "  boards with little RAM; sphere is the benchmark's reference sphere (make bench). The\n"
-    "  firmware sets .shading itself.\n";
+    "  firmware sets .shading itself. --spin N sizes the work area for the objects turned by\n"
+    "  every k/N of a turn about their vertical axes (k = 0..N-1), as a spinning firmware draws.\n";
 
 int cmd_scene2c(int argc, char **argv)
 {
     static const struct option opts[] = {
-        {"size", 1, 0, 's'}, {"output", 1, 0, 'o'}, {"name", 1, 0, 'n'}, {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
+        {"size", 1, 0, 's'}, {"output", 1, 0, 'o'}, {"name", 1, 0, 'n'}, {"spin", 1, 0, 'S'},
+        {"help", 0, 0, 'h'}, {0, 0, 0, 0}};
     unsigned w = 320, h = 240;
+    int spin = 1;
     const char *out = NULL, *name = "scene";
     optind = 1;
     for (int c; (c = getopt_long(argc, argv, "o:", opts, NULL)) != -1;) {
@@ -96,6 +99,11 @@ int cmd_scene2c(int argc, char **argv)
         }
         if (c == 'o') { out = optarg; continue; }
         if (c == 'n') { name = optarg; continue; }
+        if (c == 'S') {
+            if (!args_int("scanshade scene2c", "--spin", optarg, 1, 65536, &spin))
+                return 2;
+            continue;
+        }
         if (c == 'h') { fputs(scene2c_help, stdout); return 0; }
         fputs(scene2c_help, stderr);
         return 2;
@@ -151,12 +159,22 @@ int cmd_scene2c(int argc, char **argv)
     emit_transform(f, &s->camera.view);
     fprintf(f, ", %d, %d, %d},\n    SHADE_FLAT, %uu\n};\n", s->camera.tan_half_x, s->camera.tan_half_y, s->camera.near,
             s->flags);
-    /* the work area this scene needs at this size in RGB565, the most any mode needs: a dry
-     * run per mode finds the active edges exactly, since the firmware draws exactly this */
+    /* the work area this scene needs at this size in RGB565, the most any mode (and any step of
+     * a spin) needs: a dry run each finds the active edges exactly, since the firmware draws
+     * exactly these */
     size_t work = 0;
-    for (int mode = 0; mode < 3; mode++) {
+    shade_object turned[SHADE_MAX_OBJECTS];
+    for (int k = 0; k < 3 * spin; k++) {
+        const int mode = k % 3;
         shade_scene probe = *s;
         probe.shading = (shade_shading)mode;
+        /* turned as firmware/oled.c turns them: the yaw before each object's own rotation */
+        const shade_mat3 yaw = shade_mat3_rotate(1, (uint32_t)((k / 3) * 65536 / spin));
+        for (uint8_t i = 0; i < s->object_count; i++) {
+            turned[i] = s->objects[i];
+            turned[i].model.rot = shade_mat3_mul(&yaw, &s->objects[i].model.rot);
+        }
+        probe.objects = turned;
         shade_work_dims d;
         shade_scene_dims(&probe, (uint16_t)w, (uint16_t)h, SHADE_RGB565, &d);
         d.edges = 0;
