@@ -89,54 +89,36 @@ int image_write_rgb_png(const char *path, uint32_t w, uint32_t h, const uint8_t 
     return outfile_write_png(path, (int)w, (int)h, 3, rgb, (int)(3 * w));
 }
 
-/* A packed image's levels one byte a pixel (malloc'd), or NULL. */
-static uint8_t *unpack_gray(const host_image *img)
+/* The image one or three bytes a pixel, as it is written out: grey for GRAY8, GRAY4 and
+ * MONO1 (their levels), RGB for the rest. Sets *channels; malloc'd, or NULL. */
+static uint8_t *expand(const host_image *img, int *channels)
 {
-    uint8_t *g = malloc((size_t)img->width * img->height + 1u);
-    for (uint32_t y = 0; g && y < img->height; y++)
-        for (uint32_t x = 0; x < img->width; x++)
-            g[(size_t)y * img->width + x] = packed_level(img, x, y);
-    return g;
+    const int grey = img->format == SHADE_GRAY8 || img->format == SHADE_GRAY4 || img->format == SHADE_MONO1;
+    *channels = grey ? 1 : 3;
+    uint8_t *out = malloc((size_t)img->width * img->height * (size_t)*channels + 1u);
+    for (uint32_t y = 0; out && y < img->height; y++)
+        for (uint32_t x = 0; x < img->width; x++) {
+            uint8_t rgb[3];
+            image_rgb(img, x, y, rgb);
+            memcpy(out + ((size_t)y * img->width + x) * (size_t)*channels, rgb, (size_t)*channels);
+        }
+    return out;
 }
 
 int image_write_png(const host_image *img, const char *path)
 {
-    if (img->format == SHADE_GRAY8)
-        return outfile_write_png(path, img->width, img->height, 1, img->pixels, img->width);
-    if (img->format == SHADE_GRAY4 || img->format == SHADE_MONO1) { /* a grey PNG of the levels */
-        uint8_t *g = unpack_gray(img);
-        const int r = g ? outfile_write_png(path, img->width, img->height, 1, g, img->width) : -1;
-        free(g);
-        return r;
-    }
-    uint8_t *rgb = malloc((size_t)img->width * img->height * 3u);
-    if (!rgb)
-        return -1;
-    for (uint32_t y = 0; y < img->height; y++)
-        for (uint32_t x = 0; x < img->width; x++)
-            image_rgb(img, x, y, rgb + 3 * ((size_t)y * img->width + x));
-    const int r = image_write_rgb_png(path, img->width, img->height, rgb);
-    free(rgb);
+    int ch;
+    uint8_t *px = expand(img, &ch);
+    const int r = px ? outfile_write_png(path, img->width, img->height, ch, px, ch * img->width) : -1;
+    free(px);
     return r;
 }
 
 int image_write(const host_image *img, const char *path)
 {
-    if (img->format == SHADE_GRAY8)
-        return outfile_write_image(path, img->width, img->height, 1, img->pixels);
-    if (img->format == SHADE_GRAY4 || img->format == SHADE_MONO1) {
-        uint8_t *g = unpack_gray(img);
-        const int r = g ? outfile_write_image(path, img->width, img->height, 1, g) : -1;
-        free(g);
-        return r;
-    }
-    uint8_t *rgb = malloc((size_t)img->width * img->height * 3u);
-    if (!rgb)
-        return -1;
-    for (uint32_t y = 0; y < img->height; y++)
-        for (uint32_t x = 0; x < img->width; x++)
-            image_rgb(img, x, y, rgb + 3 * ((size_t)y * img->width + x));
-    const int r = outfile_write_image(path, img->width, img->height, 3, rgb);
-    free(rgb);
+    int ch;
+    uint8_t *px = expand(img, &ch);
+    const int r = px ? outfile_write_image(path, img->width, img->height, ch, px) : -1;
+    free(px);
     return r;
 }
