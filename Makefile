@@ -177,26 +177,27 @@ $(eval $(call CROSS_LIB,cortex-m0,,))
 $(eval $(call CROSS_LIB,cortex-m0,-pv8,-DSHADE_MAX_POLY_VERTS=8))
 $(if $(filter $(CPU)$(LIB_TAG),$(FW_LIBS)),,$(eval $(call CROSS_LIB,$(CPU),$(LIB_TAG),$(LIB_DEFS))))
 
-# board, cpu, board source, linker script, width, height, scene, extra flags, library tag
+# board, cpu, board source, linker script, width, height, scene, extra flags, library tag,
+# frames of a spin after the three modes (none when empty)
 define FW_BOARD
 $(FW_DIR)/$(1)/scene.c: build/scanshade
 	@mkdir -p $$(@D)
-	build/scanshade scene2c $(7) --size $(5)x$(6) --name fw_scene -o $$@
+	build/scanshade scene2c $(7) --size $(5)x$(6) --name fw_scene --spin $(or $(10),1) -o $$@
 $(FW_DIR)/$(1)/scanshade.elf: $(FW_SRC) $(3) $(FW_DIR)/$(1)/scene.c firmware/link/$(4) build/$(2)$(9)/libscanshade.a $(wildcard include/scanshade/*.h firmware/*.h)
-	$(ARM_CC) $(FW_CFLAGS) $(8) -mcpu=$(2) -DBOARD_NAME='"$(1)"' -DFW_WIDTH=$(5) -DFW_HEIGHT=$(6) $(FW_LDFLAGS) \
+	$(ARM_CC) $(FW_CFLAGS) $(8) -mcpu=$(2) -DBOARD_NAME='"$(1)"' -DFW_WIDTH=$(5) -DFW_HEIGHT=$(6) -DFW_SPIN=$(or $(10),0)u $(FW_LDFLAGS) \
 	  -Tfirmware/link/$(4) -Wl,-Map=$$(@:.elf=.map) -o $$@ $(FW_SRC) $(3) $(FW_DIR)/$(1)/scene.c \
 	  -Lbuild/$(2)$(9) -lscanshade -lc -lgcc
 $(FW_DIR)/$(1)/scanshade-reliable.elf: $(FW_SRC) $(3) $(FW_DIR)/$(1)/scene.c firmware/link/$(4) build/$(2)$(9)/libscanshade.a $(wildcard include/scanshade/*.h firmware/*.h)
-	$(ARM_CC) $(FW_CFLAGS) $(8) -mcpu=$(2) -DBOARD_NAME='"$(1)"' -DFW_WIDTH=$(5) -DFW_HEIGHT=$(6) -DFW_RELIABLE=1 \
+	$(ARM_CC) $(FW_CFLAGS) $(8) -mcpu=$(2) -DBOARD_NAME='"$(1)"' -DFW_WIDTH=$(5) -DFW_HEIGHT=$(6) -DFW_RELIABLE=1 -DFW_SPIN=$(or $(10),0)u \
 	  $(FW_LDFLAGS) -Tfirmware/link/$(4) -o $$@ $(FW_SRC) $(3) $(FW_DIR)/$(1)/scene.c \
 	  -Lbuild/$(2)$(9) -lscanshade -lc -lgcc
 FW_ELFS += $(FW_DIR)/$(1)/scanshade.elf $(FW_DIR)/$(1)/scanshade-reliable.elf
 endef
-$(eval $(call FW_BOARD,mps2-an385,cortex-m3,firmware/boards/mps2.c,mps2.ld,320,240,demo))
-$(eval $(call FW_BOARD,mps2-an386,cortex-m4,firmware/boards/mps2.c,mps2.ld,320,240,demo))
-$(eval $(call FW_BOARD,mps2-an500,cortex-m7,firmware/boards/mps2.c,mps2.ld,320,240,demo))
+$(eval $(call FW_BOARD,mps2-an385,cortex-m3,firmware/boards/mps2.c,mps2.ld,320,240,demo,,,4))
+$(eval $(call FW_BOARD,mps2-an386,cortex-m4,firmware/boards/mps2.c,mps2.ld,320,240,demo,,,4))
+$(eval $(call FW_BOARD,mps2-an500,cortex-m7,firmware/boards/mps2.c,mps2.ld,320,240,demo,,,4))
 # 16 KB of RAM: polygons of at most 8 vertices keep the clipper's stack small
-$(eval $(call FW_BOARD,microbit,cortex-m0,firmware/boards/microbit.c,microbit.ld,160,128,small,-DSHADE_MAX_POLY_VERTS=8,-pv8))
+$(eval $(call FW_BOARD,microbit,cortex-m0,firmware/boards/microbit.c,microbit.ld,160,128,small,-DSHADE_MAX_POLY_VERTS=8,-pv8,4))
 # make bench's reference sphere as firmware, on the an385: Cortex-M3 code, and Cortex-M0 code
 # (Thumb-1 only, no 64-bit multiply or divide) on the same board for its RAM
 $(eval $(call FW_BOARD,sphere-m3,cortex-m3,firmware/boards/mps2.c,mps2.ld,320,240,sphere))

@@ -334,12 +334,19 @@ static void firmware_figures(const char *self)
                  boards[b].machine, boards[b].board, dir);
         FILE *p = popen(cmd, "r");
         char line[512];
+        unsigned spin_frames = 0, spin_stack = 0;
+        uint64_t spin_ticks = 0, spin_covered = 0;
         while (p && fgets(line, sizeof line, p)) {
             char board[64], mode[16];
             unsigned frame, ticks, sent, covered, bytes, resent, work, stack;
             if (sscanf(line, "log: %63s frame %u %15[a-z]: ticks %u sent in %u covered %u bytes %u resent %u work %u stack %u",
                        board, &frame, mode, &ticks, &sent, &covered, &bytes, &resent, &work, &stack) != 10)
                 continue;
+            if (!strcmp(mode, "spin")) { /* the turning frames after the modes: one line for all */
+                spin_frames++, spin_ticks += ticks, spin_covered += covered;
+                spin_stack = stack > spin_stack ? stack : spin_stack;
+                continue;
+            }
             printf("bench: fw_%s_%s_ticks_per_frame %u ticks (%.0f guest instructions)\n", board, mode, ticks,
                    ticks * boards[b].instr_per_tick);
             printf("bench: fw_%s_%s_ticks_per_covered_pixel %.2f ticks (%.1f instructions)%s%s%s\n", board, mode,
@@ -354,6 +361,13 @@ static void firmware_figures(const char *self)
             if (frame == 3)
                 printf("bench: fw_%s_work_area %u bytes, stack high-water %u bytes\n", board, work, stack);
         }
+        if (spin_frames)
+            printf("bench: fw_%s_spin %u Gouraud frames of a turn: %.0f ticks a frame, %.1f instructions per covered "
+                   "pixel, %.1f frames/s at %.0f MHz, stack high-water %u bytes\n",
+                   boards[b].board, spin_frames, (double)spin_ticks / spin_frames,
+                   (double)spin_ticks * boards[b].instr_per_tick / (double)spin_covered,
+                   boards[b].mhz * 1e6 * spin_frames / ((double)spin_ticks * boards[b].instr_per_tick), boards[b].mhz,
+                   spin_stack);
         if (p)
             pclose(p);
     }

@@ -46,6 +46,9 @@ static pid_t spawn(char *const argv[], const char *log)
 }
 
 
+/* the spin every UART board's image sends after its three modes (the Makefile's FW_BOARD) */
+#define FW_SPIN_FRAMES 4
+
 typedef struct board_case { const char *machine, *dir; uint16_t w, h; int small; } board_case;
 
 /* the MPS2 boards first, the micro:bit last */
@@ -122,9 +125,18 @@ static void run_board(const board_case *b, int reliable, const char *faults)
                   faults ? ", faults " : "", faults ? faults : "", ds, qs);
     assert_int_equal(ds, 0);
     assert_int_equal(qs, 0); /* the image ended the run through semihosting with status 0 */
-    for (int m = 0; m < 3; m++) {
+    /* frames 1..3: flat, Gouraud, Phong; then FW_SPIN_FRAMES Gouraud frames of the objects
+     * turned k / FW_SPIN_FRAMES of a turn about their vertical axes (firmware/main.c) */
+    for (int m = 0; m < 3 + FW_SPIN_FRAMES; m++) {
         host_scene hs;
-        assert_true(b->small ? scene_small(&hs, (shade_shading)m, b->w, b->h) : scene_demo(&hs, (shade_shading)m, b->w, b->h));
+        const shade_shading mode = m < 3 ? (shade_shading)m : SHADE_GOURAUD;
+        assert_true(b->small ? scene_small(&hs, mode, b->w, b->h) : scene_demo(&hs, mode, b->w, b->h));
+        if (m >= 3) {
+            const uint32_t k = (uint32_t)(m - 2) % FW_SPIN_FRAMES;
+            const shade_mat3 yaw = shade_mat3_rotate(1, k * 65536u / FW_SPIN_FRAMES);
+            for (uint8_t i = 0; i < hs.scene.object_count; i++)
+                hs.objects[i].model.rot = shade_mat3_mul(&yaw, &hs.objects[i].model.rot);
+        }
         host_image img = {0};
         assert_int_equal(fu_render(&hs.scene, b->w, b->h, SHADE_RGB565, &img, NULL), SHADE_OK);
         char path[700];
