@@ -134,11 +134,7 @@ int main(void)
         shade_scene s = fw_scene;
         s.shading = SHADE_GOURAUD;
         s.objects = objs;
-        const shade_mat3 yaw = shade_mat3_rotate(1, (f % FW_SPIN) * 65536u / FW_SPIN);
-        for (uint8_t k = 0; k < s.object_count; k++) {
-            objs[k] = fw_scene.objects[k];
-            objs[k].model.rot = shade_mat3_mul(&yaw, &fw_scene.objects[k].model.rot);
-        }
+        shade_turn_objects(objs, fw_scene.objects, s.object_count, (f % FW_SPIN) * 65536u / FW_SPIN);
         const int r = send_frame(&tx, &sink, &s, "spin");
         status = r ? r : status;
     }

@@ -54,11 +54,7 @@ int main(void)
     shade_status r = pi == SHADE_PANEL_OK ? SHADE_OK : SHADE_ERR_SINK;
     uint32_t ticks = 0, total = 0;
     for (uint32_t f = 1; f <= SPIN_FRAMES && r == SHADE_OK; f++) {
-        const shade_mat3 yaw = shade_mat3_rotate(1, (f % SPIN_FRAMES) * 65536u / SPIN_FRAMES);
-        for (uint8_t k = 0; k < s.object_count; k++) {
-            objs[k] = fw_scene.objects[k];
-            objs[k].model.rot = shade_mat3_mul(&yaw, &fw_scene.objects[k].model.rot);
-        }
+        shade_turn_objects(objs, fw_scene.objects, s.object_count, (f % SPIN_FRAMES) * 65536u / SPIN_FRAMES);
         const uint32_t t0 = board.ticks();
         r = shade_render(&s, &target, fw_scene_work, fw_scene_work_size, &st);
         ticks = board.ticks() - t0;

@@ -220,12 +220,9 @@ static int cmd_send(int argc, char **argv)
                 rc = 1;
                 break;
             }
-            if (spin) { /* turned about its own vertical axis: the yaw before its own rotation */
-                const uint32_t turns_q16 = (uint32_t)(((uint64_t)(r % turn_frames) << 16) / (uint64_t)turn_frames);
-                const shade_mat3 yaw = shade_mat3_rotate(1, turns_q16);
-                for (uint8_t k = 0; k < hs.scene.object_count; k++)
-                    hs.objects[k].model.rot = shade_mat3_mul(&yaw, &hs.objects[k].model.rot);
-            }
+            if (spin)
+                shade_turn_objects(hs.objects, hs.objects, hs.scene.object_count,
+                                   (uint32_t)(r % turn_frames) * 65536u / (uint32_t)turn_frames);
             shade_work_dims d;
             shade_scene_dims(&hs.scene, (uint16_t)w, (uint16_t)h, format, &d);
             const size_t bytes = shade_work_size(&d);

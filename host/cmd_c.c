@@ -168,12 +168,8 @@ int cmd_scene2c(int argc, char **argv)
         const int mode = k % 3;
         shade_scene probe = *s;
         probe.shading = (shade_shading)mode;
-        /* turned as firmware/oled.c turns them: the yaw before each object's own rotation */
-        const shade_mat3 yaw = shade_mat3_rotate(1, (uint32_t)((k / 3) * 65536 / spin));
-        for (uint8_t i = 0; i < s->object_count; i++) {
-            turned[i] = s->objects[i];
-            turned[i].model.rot = shade_mat3_mul(&yaw, &s->objects[i].model.rot);
-        }
+        /* turned as the spinning firmware turns them */
+        shade_turn_objects(turned, s->objects, s->object_count, (uint32_t)(k / 3) * 65536u / (uint32_t)spin);
         probe.objects = turned;
         shade_work_dims d;
         shade_scene_dims(&probe, (uint16_t)w, (uint16_t)h, SHADE_RGB565, &d);

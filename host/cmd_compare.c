@@ -84,9 +84,7 @@ int cmd_compare(int argc, char **argv)
         o.shading = (shade_shading)mode;
         shade_object obj;
         shade_scene s;
-        if (!o.have_eye)
-        model_frame(&o, &m.mesh);
-    model_scene(&o, &m, &obj, &s);
+        model_scene(&o, &m, &obj, &s);
         host_image img = {0};
         const shade_sink sink = image_sink(&img);
         shade_stats st;

@@ -55,8 +55,6 @@ int cmd_info(int argc, char **argv)
     printf("\n");
     shade_object obj;
     shade_scene s;
-    if (!o.have_eye)
-        model_frame(&o, &m.mesh);
     model_scene(&o, &m, &obj, &s);
     shade_work_dims d;
     shade_scene_dims(&s, o.w, o.h, o.format, &d);

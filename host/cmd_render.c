@@ -139,8 +139,6 @@ int cmd_render(int argc, char **argv)
         return 1;
     shade_object obj;
     shade_scene s;
-    if (!o.have_eye)
-        model_frame(&o, &m.mesh);
     model_scene(&o, &m, &obj, &s);
     shade_stats st;
     int rc = 0;

@@ -315,7 +315,7 @@ int model_load(const model_opts *o, host_mesh *m, obj_info *info)
 /* The default view frames the model: its bounding sphere (the box's centre, the farthest
  * vertex from it) fills the narrower field of view with a 10 % margin, seen from a little
  * above, in front. */
-void model_frame(model_opts *o, const shade_mesh *m)
+static void model_frame(model_opts *o, const shade_mesh *m)
 {
     double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300}, c[3], r2 = 0;
     for (uint32_t v = 0; v < m->vertex_count; v++) {
@@ -338,8 +338,10 @@ void model_frame(model_opts *o, const shade_mesh *m)
         o->target[k] = c[k], o->eye[k] = c[k] + dist * dir[k];
 }
 
-void model_scene(const model_opts *o, const host_mesh *m, shade_object *obj, shade_scene *s)
+void model_scene(model_opts *o, const host_mesh *m, shade_object *obj, shade_scene *s)
 {
+    if (!o->have_eye) /* no --eye: the default view frames the model */
+        model_frame(o, &m->mesh);
     memset(s, 0, sizeof *s);
     obj->mesh = &m->mesh;
     obj->model = shade_transform_identity();

@@ -39,10 +39,9 @@ enum { G_VIEW = 1, G_MATERIAL = 2, G_LOADER = 4, G_LINK = 8, G_ROW = 16, G_NAME 
 int model_parse(int argc, char **argv, model_opts *o, const char *cmd, const char *help, unsigned groups);
 /* Loads o->model; prints "file:line: what" and returns -1 on failure. */
 int model_load(const model_opts *o, host_mesh *m, obj_info *info);
-/* Sets the eye and target so that the mesh's bounding sphere fills the view. */
-void model_frame(model_opts *o, const shade_mesh *m);
-/* The scene of one object, the mesh, as the options say. */
-void model_scene(const model_opts *o, const host_mesh *m, shade_object *obj, shade_scene *s);
+/* The scene of one object, the mesh, as the options say; without --eye, o's eye and target are
+ * first set so that the mesh's bounding sphere fills the view. */
+void model_scene(model_opts *o, const host_mesh *m, shade_object *obj, shade_scene *s);
 /* Renders through sink with a work area sized by a dry run; show_progress 1 for big frames on
  * a terminal, 2 for any. */
 shade_status model_render_to(const shade_scene *s, uint16_t w, uint16_t h, shade_format f, const shade_sink *sink,

@@ -62,7 +62,8 @@
  *     top-left rule decides shared edges; polygons are front-facing counter-clockwise.
  *
  * ==== Index ==================================================================================
- *   render.h  shade_render, shade_work_size, shade_scene_dims, shade_status_text
+ *   render.h  shade_render, shade_work_size, shade_scene_dims, shade_status_text,
+ *             shade_turn_objects
  *   sink.h    shade_format_bytes, shade_format_row_bytes, shade_pack_pixel
  *   panel.h   SPI display controllers: shade_panel_init, shade_panel_madctl and the drivers
  *             shade_panel_st7735_128x160, _st7735_80x160, _ili9341, _st7789_240x240,
@@ -82,6 +83,7 @@
  *             shade_wire_tx_log, shade_wire_sink, shade_wire_rx_size, shade_wire_rx_init,
  *             shade_wire_rx_feed, shade_wire_rx_missing, shade_wire_rx_hello,
  *             shade_wire_error_name, shade_wire_format_code, shade_wire_format_of,
+ *             shade_wire_row_units, shade_wire_unit_bytes,
  *             shade_wire_delta_encode, shade_wire_delta_decode, shade_crc16, shade_crc32,
  *             shade_cobs_encode, shade_cobs_decode
  */

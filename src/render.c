@@ -25,6 +25,16 @@ const char *shade_status_text(shade_status s)
     return "unknown status";
 }
 
+void shade_turn_objects(shade_object *out, const shade_object *in, uint8_t count, uint32_t turns_q16)
+{
+    const shade_mat3 yaw = shade_mat3_rotate(1, turns_q16);
+    for (uint8_t i = 0; i < count; i++) {
+        const shade_mat3 rot = shade_mat3_mul(&yaw, &in[i].model.rot);
+        out[i] = in[i];
+        out[i].model.rot = rot;
+    }
+}
+
 /* A transform's products stay inside 64 bits when its rotation elements are in [-2, 2] and
  * its scale in (0, 256]. */
 static int check_transform(const shade_transform *t)

@@ -25,29 +25,30 @@ typedef struct rowacc {
 
 /* ---- pixels -------------------------------------------------------------------------------- */
 
+/* An RGB565 word into the row most significant byte first, as a display takes it: one
+ * halfword store. */
+ALWAYS_INLINE void store_565(uint8_t *px, uint16_t v)
+{
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    v = __builtin_bswap16(v);
+#endif
+    ROW_STORE16(px, v);
+}
+
 /* A pixel from q8_16 channels that already carry half an output step, so >> rounds. */
 ALWAYS_INLINE void put_pixel(uint8_t *px, shade_format fmt, uint32_t r, uint32_t g, uint32_t b)
 {
-    if (fmt == SHADE_RGB565) { /* each 8-bit channel rounded to nearest into its field, big-endian */
-        uint16_t v = (uint16_t)(shade__rgb565_r[r >> 16] | shade__rgb565_g[g >> 16] | shade__rgb565_b[b >> 16]);
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-        v = __builtin_bswap16(v);
-#endif
-        ROW_STORE16(px, v);
-    } else {
+    if (fmt == SHADE_RGB565) /* each 8-bit channel rounded to nearest into its field */
+        store_565(px, (uint16_t)(shade__rgb565_r[r >> 16] | shade__rgb565_g[g >> 16] | shade__rgb565_b[b >> 16]));
+    else
         shade_pack_pixel(px, fmt, r >> 16, g >> 16, b >> 16);
-    }
 }
 
 /* Gouraud's RGB565 pixel: the channels are already in the fields' units (frame.h), with half a
  * step added, so each field is its channel's integer part. */
 ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
 {
-    uint16_t v = (uint16_t)((r >> 16) << 11 | (g >> 16) << 5 | b >> 16);
-#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
-    v = __builtin_bswap16(v);
-#endif
-    ROW_STORE16(px, v);
+    store_565(px, (uint16_t)((r >> 16) << 11 | (g >> 16) << 5 | b >> 16));
 }
 
 /* ---- the three span loops: each returns the pixels it covered first ----------------------- */
@@ -125,8 +126,9 @@ ALWAYS_INLINE uint32_t phong_fast_loop(uint8_t *px, uint32_t *zr, int32_t n, uin
 /* Phong: the normal steps like Gouraud's intensity, is renormalised, and lit, per pixel. The
  * eye position steps along too only when a point light or a local viewer needs it, and then
  * the general illumination model runs. */
-/* The fast path's lights in the walker's locals, loaded when the object changes (once a row
- * for one object) rather than every span. */
+/* The fast path's lights copied into the walker's locals when the object changes (once a row
+ * for one object): read through the frame, every pixel store could change them for all the
+ * compiler knows, and it would reload them per pixel. */
 typedef struct light_cache {
     int object; /* whose lights fl holds, or -1 */
     int spec;   /* any of them has a specular term */
@@ -141,11 +143,9 @@ ALWAYS_INLINE uint32_t phong_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t
     const uint32_t dx = da[0], dy = da[1], dzn = da[2];
     const uint32_t *end = zr + n;
     if (o->phong_fast) {
-        if (lc->object != object) {
-            fast_lights_load(&lc->fl, o);
-            lc->spec = 0;
-            for (unsigned i = 0; i < lc->fl.count; i++)
-                lc->spec |= lc->fl.has_specular[i];
+        if (lc->object != object) { /* the object's lights, prepared once a frame (vertex.c) */
+            lc->fl = o->fl;
+            lc->spec = o->fl_spec;
             lc->object = object;
         }
         /* one light without a specular term is the common case: its own loop, unrolled */

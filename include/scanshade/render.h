@@ -105,6 +105,11 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
 
 const char *shade_status_text(shade_status s);
 
+/* Spinning objects: out[i] is in[i] turned by turns_q16 (1/65536 turns) about its own
+ * vertical axis, the turn applied before its own rotation. out may be in. A frame k of N
+ * steps of a turn takes turns_q16 = (k % N) * 65536 / N; k = N is the object as it was. */
+void shade_turn_objects(shade_object *out, const shade_object *in, uint8_t count, uint32_t turns_q16);
+
 #ifdef __cplusplus
 }
 #endif
