@@ -30,9 +30,11 @@ static inline uint32_t rsqrt_near_unit_q16(uint32_t len2_q30)
 {
     const int32_t t = (int32_t)((1u << 30) - len2_q30); /* e in q2_30 */
     if (t > -(1 << 22) && t < (1 << 25)) {
-        const int32_t u = t / 1024;                          /* e, q20: |u| < 2^15 */
+        /* floors (arithmetic shifts), not divisions: a division rounds toward zero and so
+         * costs a sign fix-up per pixel, for a difference of one unit in the last place */
+        const int32_t u = shade_asr(t, 10);                  /* e, q20: |u| < 2^15 */
         const uint32_t sq = (uint32_t)(u * u) >> 2;          /* e^2 in q38, < 2^30 */
-        return (uint32_t)(65536 + t / 32768) + ((3u * sq) >> 25); /* 1 + e/2 + 3 e^2 / 8 */
+        return (uint32_t)(65536 + shade_asr(t, 15)) + ((3u * sq) >> 25); /* 1 + e/2 + 3 e^2 / 8 */
     }
     return shade_rsqrt_q28(len2_q30 >> 2);
 }

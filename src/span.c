@@ -123,6 +123,30 @@ ALWAYS_INLINE uint32_t phong_fast_loop(uint8_t *px, uint32_t *zr, int32_t n, uin
     return fresh;
 }
 
+/* The fast path's span, out of line: one light (the common case) gets its own loops, with and
+ * without a specular term, unrolled so that the light's coefficients stay in registers. Inlined
+ * into the row these nine loops would share one function with everything else, and the
+ * register allocator serves them worse (measured: 5 instructions a pixel more). The pixel and
+ * depth rows are restrict: nothing else this reads lives there. */
+static __attribute__((noinline)) uint32_t phong_fast_span(uint8_t *restrict px, uint32_t *restrict zr, int32_t n,
+                                                          uint32_t z, uint32_t dz, const uint32_t a[6],
+                                                          const uint32_t da[6], const fast_lights *fl, int spec,
+                                                          shade_format fmt)
+{
+#define PHONG_FAST_FORMATS(count, sp)                                                                        \
+    switch (fmt) {                                                                                           \
+    case SHADE_GRAY8: return phong_fast_loop(px, zr, n, z, dz, a, da, fl, count, sp, SHADE_GRAY8, 1, 1);     \
+    case SHADE_RGB565: return phong_fast_loop(px, zr, n, z, dz, a, da, fl, count, sp, SHADE_RGB565, 2, 1);   \
+    default: return phong_fast_loop(px, zr, n, z, dz, a, da, fl, count, sp, SHADE_RGB888, 3, 1);             \
+    }
+    if (fl->count == 1 && !spec)
+        PHONG_FAST_FORMATS(1, 0)
+    if (fl->count == 1)
+        PHONG_FAST_FORMATS(1, 1)
+    PHONG_FAST_FORMATS(fl->count, 1)
+#undef PHONG_FAST_FORMATS
+}
+
 /* Phong: the normal steps like Gouraud's intensity, is renormalised, and lit, per pixel. The
  * eye position steps along too only when a point light or a local viewer needs it, and then
  * the general illumination model runs. */
@@ -148,10 +172,8 @@ ALWAYS_INLINE uint32_t phong_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t
             lc->spec = o->fl_spec;
             lc->object = object;
         }
-        /* one light without a specular term is the common case: its own loop, unrolled */
-        if (lc->fl.count == 1 && !lc->spec)
-            return phong_fast_loop(px, zr, n, z, dz, a, da, &lc->fl, 1, 0, fmt, bpp, 1);
-        return phong_fast_loop(px, zr, n, z, dz, a, da, &lc->fl, lc->fl.count, 1, fmt, bpp, 1);
+        (void)bpp;
+        return phong_fast_span(px, zr, n, z, dz, a, da, &lc->fl, lc->spec, fmt);
     }
     uint32_t px3 = a[3], py3 = a[4], pz3 = a[5];
     const uint32_t dpx = da[3], dpy = da[4], dpz = da[5];
