@@ -84,21 +84,25 @@ unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int3
 /* Attributes of mesh vertex v of object o, in the formats set-up takes. */
 static void vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
 {
-    const vcache *c = &f->vc[o->first_vertex + v];
-    if (f->s->shading == SHADE_GOURAUD ? c->a.rgb[0] == VC_UNLIT_RGB : c->a.n_q14[0] == VC_UNLIT_N)
+    const uint32_t i = o->first_vertex + v;
+    if (f->s->shading == SHADE_FLAT)
+        return; /* a flat polygon's colour comes from its face (setup.c) */
+    if (f->s->shading == SHADE_GOURAUD ? f->vc_rgb[i] == VC_UNLIT_RGB : f->vc_n[i].x == VC_UNLIT_N)
         shade__vertex_shade(f, o, m, v); /* its first use this frame */
     if (f->s->shading == SHADE_GOURAUD && f->format == SHADE_RGB565) {
-        /* q8_8 of 255 to q5_16 of 31 (q6_16 of 63): times 2^8 31 / 255, as 7967 / 2^8 (2^8 63 / 255
-         * as 16191 / 2^8), within 1/500 of an output step; the product stays under 2^31 */
-        a[0] = (int32_t)(((uint32_t)c->a.rgb[0] * 7967u + 128u) >> 8);
-        a[1] = (int32_t)(((uint32_t)c->a.rgb[1] * 16191u + 128u) >> 8);
-        a[2] = (int32_t)(((uint32_t)c->a.rgb[2] * 7967u + 128u) >> 8);
+        /* q8_3 (q8_2 for b) of 255 to q5_16 of 31 (q6_16 of 63): times 2^13 31 / 255 as
+         * 254948 / 2^8, 2^13 63 / 255 as 518120 / 2^8 and 2^14 31 / 255 as 509896 / 2^8, each
+         * within 2^-17 of an output step; the products stay under 2^31 */
+        const uint32_t rgb = f->vc_rgb[i];
+        a[0] = (int32_t)(((rgb & 0x7FFu) * 254948u + 128u) >> 8);
+        a[1] = (int32_t)(((rgb >> 11 & 0x7FFu) * 518120u + 128u) >> 8);
+        a[2] = (int32_t)(((rgb >> 22) * 509896u + 128u) >> 8);
     } else if (f->s->shading == SHADE_GOURAUD) {
-        for (int k = 0; k < 3; k++)
-            a[k] = (int32_t)c->a.rgb[k] * 256;
+        const uint32_t rgb = f->vc_rgb[i];
+        a[0] = (int32_t)vc_rgb_r_q16(rgb), a[1] = (int32_t)vc_rgb_g_q16(rgb), a[2] = (int32_t)vc_rgb_b_q16(rgb);
     } else if (f->s->shading == SHADE_PHONG) {
-        for (int k = 0; k < 3; k++)
-            a[k] = (int32_t)c->a.n_q14[k] * 65536;
+        const shade_vec3_q14 n = f->vc_n[i];
+        a[0] = (int32_t)n.x * 65536, a[1] = (int32_t)n.y * 65536, a[2] = (int32_t)n.z * 65536;
         /* The eye position is recomputed rather than cached: only point lights and a local
          * viewer need it, and the cache stays 12 bytes a vertex. */
         if (o->light.has_point) {
@@ -129,7 +133,7 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
         if (c0->x != VC_CLIPPED && c1->x != VC_CLIPPED && c2->x != VC_CLIPPED) {
             const int32_t cx = 8 * f->w, cy = 8 * f->h;
             /* twice the signed area (y runs down, so front faces come out negative) */
-            const int64_t area2 = (int64_t)(c1->x - c0->x) * (c2->y - c0->y) - (int64_t)(c2->x - c0->x) * (c1->y - c0->y);
+            const int64_t area2 = recip_smul(c1->x - c0->x, c2->y - c0->y) - recip_smul(c2->x - c0->x, c1->y - c0->y);
             const int32_t minx = c0->x < c1->x ? (c0->x < c2->x ? c0->x : c2->x) : (c1->x < c2->x ? c1->x : c2->x);
             const int32_t maxx = c0->x > c1->x ? (c0->x > c2->x ? c0->x : c2->x) : (c1->x > c2->x ? c1->x : c2->x);
             if (area2 == 0 || maxx + cx <= 8 || minx + cx > 16 * f->w - 8)
@@ -185,7 +189,7 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
     int32_t minx = INT32_MAX, maxx = INT32_MIN;
     for (unsigned k = 0; k < *n; k++) {
         const pvert *a = &pv[k], *b = &pv[k + 1 < *n ? k + 1 : 0];
-        area2 += (int64_t)a->x_q4 * b->y_q4 - (int64_t)b->x_q4 * a->y_q4;
+        area2 += recip_smul(a->x_q4, b->y_q4) - recip_smul(b->x_q4, a->y_q4);
         minx = a->x_q4 < minx ? a->x_q4 : minx;
         maxx = a->x_q4 > maxx ? a->x_q4 : maxx;
     }

@@ -52,22 +52,35 @@
 
 enum { CLIP_NEAR = 1, CLIP_LEFT = 2, CLIP_RIGHT = 4, CLIP_BOTTOM = 8, CLIP_TOP = 16 };
 
-/* Per vertex, once a frame: 12 bytes. A vertex outside the near plane or the guard band has
- * x == VC_CLIPPED and its outcode bits in y. A vertex is lit (Gouraud) or given its eye-space
- * normal (Phong) only when a polygon that is drawn first needs it: until then its first
- * attribute holds VC_UNLIT_RGB or VC_UNLIT_N, values neither can take, so the back faces' and
- * the off-screen vertices of a mesh are never lit. */
+/* Per vertex, once a frame, in two arrays: where it lies on the screen (6 bytes), and what the
+ * scene's mode interpolates from it (flat: nothing; Gouraud: the lit colour, 4 bytes; Phong:
+ * the eye-space normal, 6 bytes), so that a vertex costs 6, 10 or 12 bytes. A vertex outside
+ * the near plane or the guard band has x == VC_CLIPPED and its outcode bits in y. A vertex is
+ * lit (Gouraud) or given its eye-space normal (Phong) only when a polygon that is drawn first
+ * needs it: until then its attribute holds VC_UNLIT_RGB or VC_UNLIT_N, values neither can
+ * take, so the back faces' and the off-screen vertices of a mesh are never lit. */
 #define VC_CLIPPED INT16_MIN
-#define VC_UNLIT_RGB 0xFFFFu    /* above 255 in q8_8 */
-#define VC_UNLIT_N INT16_MIN    /* below -1 in q2_14 */
+#define VC_UNLIT_RGB 0xFFFFFFFFu /* its top bits are never set in a lit colour */
+#define VC_UNLIT_N INT16_MIN     /* below -1 in q2_14 */
 typedef struct vcache {
     int16_t x, y;       /* q12_4, from the frame's centre */
     uint16_t z;         /* z16 */
-    union {
-        uint16_t rgb[3];    /* Gouraud: lit intensity, q8_8 display units */
-        int16_t n_q14[3];   /* Phong: unit normal in eye space */
-    } a;
 } vcache;
+
+/* A lit colour in the cache, one word: r and g in q8_3 display units (0 .. 2040, 11 bits
+ * each), b in q8_2 (0 .. 1020, 10 bits), r in the low bits. That is 2 bytes a vertex less than
+ * q8_8, for a rounding of 1/16 of a level (1/8 for blue, which the eye and luma weigh least),
+ * below the output's own rounding to whole levels: the tests' 1/255 holds as before. An r of
+ * 2047 never occurs, so all ones (VC_UNLIT_RGB) is no colour. */
+static inline uint32_t vc_rgb_pack(uint32_t r_q3, uint32_t g_q3, uint32_t b_q2)
+{
+    return r_q3 | g_q3 << 11 | b_q2 << 22;
+}
+
+/* The channels in q8_16. */
+static inline uint32_t vc_rgb_r_q16(uint32_t rgb) { return (rgb & 0x7FFu) << 13; }
+static inline uint32_t vc_rgb_g_q16(uint32_t rgb) { return (rgb >> 11 & 0x7FFu) << 13; }
+static inline uint32_t vc_rgb_b_q16(uint32_t rgb) { return rgb >> 22 << 14; }
 
 /* What the illumination model's fast path (illum.h) reads, in the form it reads it: copied
  * into locals once per row for the pixel loops (through the row's byte and depth stores the
@@ -190,6 +203,8 @@ typedef struct frame {
     shade_recip r_tan_x, r_tan_y;       /* 1 / tan_half_x and 1 / tan_half_y (recip.h) */
     objstate *obj;
     vcache *vc;
+    uint32_t *vc_rgb;      /* Gouraud: per vertex, vc_rgb_pack or VC_UNLIT_RGB */
+    shade_vec3_q14 *vc_n;  /* Phong: per vertex, the eye-space unit normal or VC_UNLIT_N in x */
     int32_t *bucket_head;  /* h + 1: first polygon whose top row this is, or -1 */
     int32_t *rec_delta;    /* h + 1: change in active records per row, in the pool's memory
                               (needed only before the first record exists) */

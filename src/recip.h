@@ -58,15 +58,24 @@ static inline int64_t recip_smul(int32_t a, int32_t b)
 #endif
 }
 
-/* a b for a 64-bit a (the product must fit 64 bits): on an M0 the inline 32 x 32 form when a
- * fits 32 bits, as it nearly always does where this is used. */
+/* a b for a 64-bit a, modulo 2^64 (exact when the product fits 64 bits). On an M0 the inline
+ * 32 x 32 form when a fits 32 bits, as it nearly always does where this is used, and the
+ * library's product otherwise. (An inline 64 x 32 form from a's halves was measured too: with
+ * the M0's eight low registers it spilled, and cost more than the call.) */
+static inline int64_t recip_smul64_m0(int64_t a, int32_t b)
+{
+    if ((uint64_t)a + (UINT64_C(1) << 31) < (UINT64_C(1) << 32))
+        return recip_smul_halves((int32_t)a, b);
+    return (int64_t)((uint64_t)a * (uint64_t)(int64_t)b);
+}
+
 static inline int64_t recip_smul64(int64_t a, int32_t b)
 {
 #if defined(__ARM_ARCH_6M__)
-    if ((uint64_t)a + (UINT64_C(1) << 31) < (UINT64_C(1) << 32))
-        return recip_smul((int32_t)a, b);
+    return recip_smul64_m0(a, b);
+#else
+    return (int64_t)((uint64_t)a * (uint64_t)(int64_t)b);
 #endif
-    return a * b;
 }
 
 typedef struct shade_recip {

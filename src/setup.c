@@ -115,7 +115,7 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
     const int32_t dx[2] = {v1->x_q4 - v0->x_q4, v2->x_q4 - v0->x_q4};
     const int32_t dy[2] = {v1->y_q4 - v0->y_q4, v2->y_q4 - v0->y_q4};
-    const int64_t den = (int64_t)dx[0] * dy[1] - (int64_t)dx[1] * dy[0]; /* never 0 here */
+    const int64_t den = recip_smul(dx[0], dy[1]) - recip_smul(dx[1], dy[0]); /* never 0 here */
 
     t->short_left = den < 0; /* v1 lies left of the long edge v0 -> v2 */
     t->y_switch = (int16_t)first_row(v1->y_q4);
@@ -132,7 +132,7 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
      * and steps wrap modulo 2^32 like the stepping itself, which is exact for every value
      * that lies on the screen inside the triangle. */
     t->first = t->left.p;
-    const int64_t ox = 16 * (int64_t)t->first + 8 - v0->x_q4, oy = 16 * (int64_t)row + 8 - v0->y_q4;
+    const int32_t ox = 16 * t->first + 8 - v0->x_q4, oy = 16 * row + 8 - v0->y_q4;
     int64_t gx, gy;
     uint8_t cut = 0;
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
@@ -140,13 +140,13 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     plane(v0->z, v1->z, v2->z, dx, dy, rd, neg, &gx, &gy, &cut);
     t->dzdx = (uint32_t)gx;
     t->dzdy = (uint32_t)gy;
-    t->z = (uint32_t)((int64_t)v0->z + shade_asr64(gx * ox + gy * oy, 4));
+    t->z = (uint32_t)((int64_t)v0->z + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
     const unsigned na = f->nattr;
     for (unsigned k = 0; k < na; k++) {
         plane(v0->a[k], v1->a[k], v2->a[k], dx, dy, rd, neg, &gx, &gy, &cut);
         t->attr[na + k] = (int32_t)(uint32_t)gx;
         t->attr[2 * na + k] = (int32_t)(uint32_t)gy;
-        t->attr[k] = (int32_t)(uint32_t)((int64_t)v0->a[k] + shade_asr64(gx * ox + gy * oy, 4));
+        t->attr[k] = (int32_t)(uint32_t)((int64_t)v0->a[k] + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
     }
     t->h.clamp = cut;
     if (f->s->shading == SHADE_GOURAUD)

@@ -94,7 +94,9 @@ static uint8_t outcode(const frame *f, const int64_t e[3])
     uint8_t c = 0;
     if (depth < f->s->camera.near)
         c |= CLIP_NEAR;
-    const int64_t gx = shade_asr64(f->guard_kx_q16 * depth, 16), gy = shade_asr64(f->guard_ky_q16 * depth, 16);
+    /* the band's half-widths are at most 2^30 (render.c) */
+    const int64_t gx = shade_asr64(recip_smul64(depth, (int32_t)f->guard_kx_q16), 16),
+                  gy = shade_asr64(recip_smul64(depth, (int32_t)f->guard_ky_q16), 16);
     if (e[0] < -gx) c |= CLIP_LEFT;
     if (e[0] > gx) c |= CLIP_RIGHT;
     if (e[1] < -gy) c |= CLIP_BOTTOM;
@@ -194,17 +196,16 @@ int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out)
 
 void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint32_t v)
 {
-    vcache *c = &f->vc[o->first_vertex + v];
+    const uint32_t i = o->first_vertex + v;
     const shade_vec3_q14 n = shade__eye_normal(o, m->normals[v]);
     if (f->s->shading == SHADE_PHONG) {
-        c->a.n_q14[0] = n.x;
-        c->a.n_q14[1] = n.y;
-        c->a.n_q14[2] = n.z;
+        f->vc_n[i] = n;
     } else if (o->phong_fast) { /* directional lights, viewer at infinity: the fast model */
         uint32_t rgb[3];        /* q8_16 with half a step added */
         phong_fast(&o->fl, o->fl.count, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
-        for (int k = 0; k < 3; k++)
-            c->a.rgb[k] = (uint16_t)((rgb[k] - 32768u + 128u) >> 8);
+        /* to q8_3, q8_3 and q8_2, rounded (frame.h) */
+        f->vc_rgb[i] = vc_rgb_pack((rgb[0] - 32768u + 4096u) >> 13, (rgb[1] - 32768u + 4096u) >> 13,
+                                   (rgb[2] - 32768u + 8192u) >> 14);
     } else {
         int64_t e[3];
         shade__eye_point(o, shade__mesh_point(m, v), e);
@@ -212,8 +213,8 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
         const shade_vec3 n16 = {4 * n.x, 4 * n.y, 4 * n.z};
         int32_t rgb[3];
         shade_illuminate(&o->light, n16, p, rgb);
-        for (int k = 0; k < 3; k++)
-            c->a.rgb[k] = (uint16_t)((rgb[k] + 128) >> 8);
+        f->vc_rgb[i] = vc_rgb_pack((uint32_t)(rgb[0] + 4096) >> 13, (uint32_t)(rgb[1] + 4096) >> 13,
+                                   (uint32_t)(rgb[2] + 8192) >> 14);
     }
 }
 
@@ -246,21 +247,24 @@ void shade__vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache
 void shade__vertex_pass(frame *f)
 {
     const shade_scene *s = f->s;
-    /* what a vertex holds until a drawn polygon needs it lit (frame.h) */
-    const uint16_t unlit = s->shading == SHADE_GOURAUD ? VC_UNLIT_RGB : (uint16_t)VC_UNLIT_N;
+    uint32_t total = 0;
     for (uint8_t i = 0; i < s->object_count; i++) {
         const objstate *o = &f->obj[i];
         const shade_mesh *m = s->objects[i].mesh;
         vcache *c = &f->vc[o->first_vertex];
         if (m->positions) /* the branch out of the loop: q16 positions, or a quantised mesh's */
-            for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
+            for (uint32_t v = 0; v < m->vertex_count; v++, c++)
                 vertex_place(f, o, m->positions[v], c);
-                c->a.rgb[0] = unlit;
-            }
         else
-            for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
+            for (uint32_t v = 0; v < m->vertex_count; v++, c++)
                 vertex_place(f, o, shade__mesh_point(m, v), c);
-                c->a.rgb[0] = unlit;
-            }
+        total += m->vertex_count;
     }
+    /* what a vertex holds until a drawn polygon needs it lit (frame.h) */
+    if (s->shading == SHADE_GOURAUD)
+        for (uint32_t v = 0; v < total; v++)
+            f->vc_rgb[v] = VC_UNLIT_RGB;
+    else if (s->shading == SHADE_PHONG)
+        for (uint32_t v = 0; v < total; v++)
+            f->vc_n[v].x = VC_UNLIT_N;
 }

@@ -1,6 +1,7 @@
 /* work.c - the work area: what it holds, how big it is, where each part lies.
  *
- * In order: the objects' per-frame state, the vertex cache (12 bytes a vertex), the bucket
+ * In order: the objects' per-frame state, the vertex cache (6 bytes a vertex, and 4 more for
+ * Gouraud's colour or 6 for Phong's normal: frame.h), the bucket
  * heads (one per row), the bucket links (one per polygon: 2 bytes below 65535 polygons), the
  * depth row, the pixel row, and the pool of active records. The pool doubles as the per-row
  * record counts of the polygon pass, which are done with before the first record exists.
@@ -26,9 +27,16 @@ size_t shade__rec_stride(shade_shading m)
 
 static int wide_links(uint32_t polygons) { return polygons >= 0xFFFFu; }
 
+/* The vertex cache's second array, per vertex (frame.h). */
+static size_t vattr_bytes(shade_shading m)
+{
+    return m == SHADE_GOURAUD ? sizeof(uint32_t) : m == SHADE_PHONG ? sizeof(shade_vec3_q14) : 0u;
+}
+
 size_t shade__fixed_bytes(const shade_work_dims *d)
 {
     return align8(sizeof(objstate) * d->objects) + align8(sizeof(vcache) * d->vertices) +
+           align8(vattr_bytes(d->shading) * d->vertices) +
            align8(sizeof(int32_t) * (d->height + 1u)) +
            align8((wide_links(d->polygons) ? 4u : 2u) * (size_t)d->polygons) +
            align8(sizeof(uint32_t) * d->width) + align8((size_t)shade_format_bytes(d->format) * d->width);
@@ -72,6 +80,9 @@ void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_b
     w += align8(sizeof(objstate) * d->objects);
     f->vc = (vcache *)(void *)w;
     w += align8(sizeof(vcache) * d->vertices);
+    f->vc_rgb = d->shading == SHADE_GOURAUD ? (uint32_t *)(void *)w : NULL;
+    f->vc_n = d->shading == SHADE_PHONG ? (shade_vec3_q14 *)(void *)w : NULL;
+    w += align8(vattr_bytes(d->shading) * d->vertices);
     f->bucket_head = (int32_t *)(void *)w;
     w += align8(sizeof(int32_t) * (d->height + 1u));
     f->wide_links = wide_links(d->polygons);

@@ -89,8 +89,8 @@ static void test_span_drift(void **state)
 
 /* Division by a reciprocal (recip.h) against the exact quotient rounded to nearest: within a
  * unit plus 2^-29 of the quotient, for divisors of every size up to 2^62. */
-/* The Cortex-M0's inline 32 x 32 -> 64 products (recip.h) against the plain ones: the corners
- * of both ranges and four million random pairs, of every bit length. */
+/* The Cortex-M0's inline 32 x 32 -> 64 and 64 x 32 products (recip.h) against the plain ones:
+ * the corners of the ranges and four million random pairs, of every bit length. */
 static void test_mul_halves(void **state)
 {
     (void)state;
@@ -103,9 +103,21 @@ static void test_mul_halves(void **state)
     for (int trial = 0; trial < 4000000; trial++) {
         const uint32_t a = (uint32_t)rnd() >> (rnd() % 32), b = (uint32_t)rnd() >> (rnd() % 32);
         if (recip_umul_halves(a, b) != (uint64_t)a * b || recip_smul_halves((int32_t)a, (int32_t)b) != (int64_t)(int32_t)a * (int32_t)b ||
-            recip_smul64((int64_t)(int32_t)a * (1 << (trial % 3)), (int32_t)b) != (int64_t)(int32_t)a * (1 << (trial % 3)) * (int32_t)b)
+            (uint64_t)recip_smul64((int64_t)(int32_t)a * (1 << (trial % 3)), (int32_t)b) !=
+                (uint64_t)((int64_t)(int32_t)a * (1 << (trial % 3))) * (uint64_t)(int64_t)(int32_t)b)
             fail_msg("%08x x %08x", a, b);
+        /* the 64 x 32 form modulo 2^64, for a of every bit length and sign */
+        const uint64_t a64 = rnd() >> (rnd() % 64);
+        const uint64_t want = a64 * (uint64_t)(int64_t)(int32_t)b;
+        if ((uint64_t)recip_smul64_m0((int64_t)a64, (int32_t)b) != want)
+            fail_msg("%016llx x %08x", (unsigned long long)a64, b);
     }
+    static const uint64_t edge64[] = {0, 1, 0xFFFFFFFFu, UINT64_C(0x100000000), UINT64_C(0x7FFFFFFFFFFFFFFF),
+                                      UINT64_C(0x8000000000000000), UINT64_C(0xFFFFFFFFFFFFFFFF)};
+    for (size_t i = 0; i < sizeof edge64 / sizeof edge64[0]; i++)
+        for (size_t j = 0; j < sizeof edge / sizeof edge[0]; j++)
+            assert_true((uint64_t)recip_smul64_m0((int64_t)edge64[i], (int32_t)edge[j]) ==
+                        edge64[i] * (uint64_t)(int64_t)(int32_t)edge[j]);
 }
 
 static void test_recip(void **state)
