@@ -93,7 +93,7 @@
 #define SCANSHADE_H
 
 #define SHADE_VERSION_MAJOR 0
-#define SHADE_VERSION_MINOR 3
+#define SHADE_VERSION_MINOR 4
 #define SHADE_VERSION_PATCH 0
 
 #include "scanshade/dither.h"

@@ -205,11 +205,14 @@ typedef struct frame {
     vcache *vc;
     uint32_t *vc_rgb;      /* Gouraud: per vertex, vc_rgb_pack or VC_UNLIT_RGB */
     shade_vec3_q14 *vc_n;  /* Phong: per vertex, the eye-space unit normal or VC_UNLIT_N in x */
-    int32_t *bucket_head;  /* h + 1: first polygon whose top row this is, or -1 */
-    int32_t *rec_delta;    /* h + 1: change in active records per row, in the pool's memory
-                              (needed only before the first record exists) */
-    void *bucket_next;     /* one link per polygon: uint16 when there are fewer than 65535 */
-    int wide_links;
+    uint32_t *bucket_start;/* h + 1: the polygon pass's count of drawn polygons per top row,
+                              then the drawn list's first entry of each row (and its end) */
+    int32_t *rec_delta;    /* h + 1: change in active records per row, in the rows' memory
+                              (needed only before the first row is drawn) */
+    uint8_t *list;         /* the drawn list, at the start of the pool (work.c) */
+    uint32_t list_room;    /* the entries the polygon pass has room for */
+    int wide_links;        /* the list holds uint32 polygons (65535 or more), not uint16 */
+    uint8_t *work_end;
     uint32_t *zrow;        /* depth per pixel, q16_16 of z16 as stepped, 0 = nothing: kept
                               whole (not z16) so that the depth test needs no shift */
     uint8_t *row;
@@ -278,10 +281,29 @@ int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out);
 unsigned shade__attrs_for(shade_shading m);
 size_t shade__rec_stride(shade_shading m);
 size_t shade__fixed_bytes(const shade_work_dims *d);
+size_t shade__list_bytes(const shade_work_dims *d);
 size_t shade__pool_bytes(const shade_work_dims *d);
-void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_bytes);
-int32_t shade__next_polygon(const frame *f, uint32_t g);
-void shade__set_next_polygon(frame *f, uint32_t g, int32_t next);
+void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_bytes); /* up to the list */
+void shade__layout_pool(frame *f, const shade_work_dims *d); /* the records, after d->drawn entries */
+void shade__list_sort(frame *f, uint32_t n, uint32_t *cursor);
+
+/* Drawn-list entry i during the polygon pass: polygon g and its top row. */
+static inline void shade__list_put(frame *f, uint32_t i, uint32_t g, int32_t top)
+{
+    if (f->wide_links) {
+        uint32_t *e = (uint32_t *)(void *)f->list + 2 * (size_t)i;
+        e[0] = g, e[1] = (uint32_t)top;
+    } else {
+        uint16_t *e = (uint16_t *)(void *)f->list + 2 * (size_t)i;
+        e[0] = (uint16_t)g, e[1] = (uint16_t)top;
+    }
+}
+
+/* The polygon of sorted entry i. */
+static inline uint32_t shade__list_get(const frame *f, uint32_t i)
+{
+    return f->wide_links ? ((const uint32_t *)(const void *)f->list)[i] : ((const uint16_t *)(const void *)f->list)[i];
+}
 
 /* vertex.c */
 void shade__object_setup_one(const frame *f, const shade_object *ob, objstate *o); /* first_* = 0 */

@@ -1,7 +1,7 @@
 /* measure.c - the exact work area a frame needs, found without one.
  *
- * The size of the work area is fixed by the scene (vertex cache, bucket links, rows) except
- * for the pool of active records, which must hold the most records any one row has. A
+ * The size of the work area is fixed by the scene (vertex cache, rows) except for the pool,
+ * which holds the list of the polygons drawn and the most active records any one row has. A
  * render finds that number in its polygon pass from the vertex cache; here there is no cache,
  * so each polygon's vertices are projected again where it is met, into a one-polygon mesh
  * that the renderer's own assembly (shade__build_polygon) and row count (shade__poly_rows)
@@ -73,7 +73,7 @@ shade_status shade_measure(const shade_scene *s, const shade_target *t, size_t *
     const shade_status started = shade__frame_start(&f, s, t, &d);
     if (started != SHADE_OK)
         return started;
-    uint32_t most = 0;
+    uint32_t most = 0, drawn = 0;
     for (int32_t y0 = 0; y0 < f.h; y0 += MEASURE_ROWS) {
         const int32_t y1 = y0 + MEASURE_ROWS < f.h ? y0 + MEASURE_ROWS : f.h; /* rows y0 .. y1 - 1 */
         int32_t delta[MEASURE_ROWS + 1] = {0};
@@ -86,6 +86,7 @@ shade_status shade_measure(const shade_scene *s, const shade_target *t, size_t *
             for (uint32_t p = 0; p < m->polygon_count; p++) {
                 int32_t top, bottom;
                 const int32_t recs = polygon_rows(&one, m, p, &top, &bottom);
+                drawn += y0 == 0 && recs != 0; /* in the drawn list, counted in the first band */
                 if (recs == 0 || bottom < y0 || top >= y1)
                     continue;
                 delta[(top > y0 ? top : y0) - y0] += recs;
@@ -99,6 +100,7 @@ shade_status shade_measure(const shade_scene *s, const shade_target *t, size_t *
         }
     }
     d.edges = most;
+    d.drawn = drawn;
     *work_bytes = shade_work_size(&d);
     return most > NIL - 1u ? SHADE_ERR_EDGES : SHADE_OK;
 }

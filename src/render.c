@@ -1,10 +1,10 @@
 /* render.c - one frame, from the scene to the sink.
  *
  *  1. vertex pass (vertex.c): every vertex once into the vertex cache.
- *  2. polygon pass: each polygon assembled (clip.c), culled, and filed in a bucket under its
- *     top row; the records each row will hold are counted, so that an undersized work area is
- *     refused before any row is sent.
- *  3. scanlines, top to bottom: the row's bucket joins the active list (active.c, set-up in
+ *  2. polygon pass: each polygon assembled (clip.c), culled, and each drawn one listed with its
+ *     top row (work.c); the records each row will hold are counted, so that an undersized work
+ *     area is refused before any row is sent. The list is then sorted by row.
+ *  3. scanlines, top to bottom: the row's polygons join the active list (active.c, set-up in
  *     setup.c), the row is cleared, every active polygon fills its spans and steps down
  *     (span.c), and the finished row goes to the sink.
  */
@@ -19,7 +19,7 @@ const char *shade_status_text(shade_status s)
     case SHADE_ERR_ARGS: return "bad argument (NULL pointer, size, camera or light out of range)";
     case SHADE_ERR_MESH: return "invalid mesh (bad polygon size or index out of range)";
     case SHADE_ERR_WORK: return "work area too small for the vertex cache and rows";
-    case SHADE_ERR_EDGES: return "work area too small for the active edges (see edges_needed)";
+    case SHADE_ERR_EDGES: return "work area too small for the drawn polygons and active edges (see edges_needed)";
     case SHADE_ERR_SINK: return "the row sink reported an error";
     }
     return "unknown status";
@@ -71,11 +71,12 @@ static int check_scene(const shade_scene *s, const shade_target *t)
            c->tan_half_y <= (256 << 16) && c->near >= 16 && c->near <= (256 << 16);
 }
 
-/* Files every drawable polygon under its top row and counts the records each row holds. */
+/* Lists every drawable polygon with its top row, counts them per row, and counts the records
+ * each row holds. Entries past the list's room are counted, not kept: the render then stops. */
 static void polygon_pass(frame *f)
 {
     for (int32_t y = 0; y <= f->h; y++)
-        f->bucket_head[y] = -1, f->rec_delta[y] = 0;
+        f->bucket_start[y] = 0, f->rec_delta[y] = 0;
     for (uint8_t i = 0; i < f->s->object_count; i++) {
         const shade_mesh *m = f->s->objects[i].mesh;
         for (uint32_t p = 0; p < m->polygon_count; p++) {
@@ -96,9 +97,9 @@ static void polygon_pass(frame *f)
             }
             f->rec_delta[top] += recs;
             f->rec_delta[bottom + 1] -= recs;
-            const uint32_t g = f->obj[i].first_polygon + p;
-            shade__set_next_polygon(f, g, f->bucket_head[top]);
-            f->bucket_head[top] = (int32_t)g;
+            if (f->st.polygons_drawn < f->list_room)
+                shade__list_put(f, f->st.polygons_drawn, f->obj[i].first_polygon + p, top);
+            f->bucket_start[top]++;
             f->st.polygons_drawn++;
         }
     }
@@ -184,21 +185,24 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     const shade_status started = shade__frame_start(&f, s, t, &d);
     if (started != SHADE_OK)
         return started;
-    if (work_bytes < shade_work_size(&d))
+    if (work_bytes < shade__fixed_bytes(&d))
         return SHADE_ERR_WORK;
     shade__layout(&f, &d, work, work_bytes);
-    f.st.edge_capacity = f.rec_capacity;
 
     shade__object_setup(&f);
     shade__vertex_pass(&f);
     polygon_pass(&f);
+    d.drawn = f.st.polygons_drawn;
+    shade__layout_pool(&f, &d);
+    f.st.edge_capacity = f.rec_capacity;
     if (stats)
         *stats = f.st;
-    if (f.st.edges_needed > f.rec_capacity)
+    if (f.st.polygons_drawn > f.list_room || f.st.edges_needed > f.rec_capacity)
         return SHADE_ERR_EDGES;
     if (!t->sink)
         return SHADE_OK;
 
+    shade__list_sort(&f, f.st.polygons_drawn, (uint32_t *)f.rec_delta); /* the counts are done with */
     shade__pool_init(&f, f.st.edges_needed);
     uint8_t bg[12];
     shade_pack_pixel(bg, f.format, s->background[0], s->background[1], s->background[2]);
@@ -215,8 +219,8 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     clear_row(&f, pattern, 0, f.w);
     for (int32_t y = 0; y < f.h; y++) {
         f.last_insert = NIL;
-        for (int32_t g = f.bucket_head[y]; g >= 0; g = shade__next_polygon(&f, (uint32_t)g))
-            shade__activate(&f, (uint32_t)g, y);
+        for (uint32_t j = f.bucket_start[y]; j < f.bucket_start[y + 1]; j++)
+            shade__activate(&f, shade__list_get(&f, j), y);
         shade__draw_row(&f, y);
         if (sink->write_row(sink->user, (uint16_t)y, f.row, f.w))
             return SHADE_ERR_SINK;

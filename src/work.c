@@ -1,10 +1,13 @@
 /* work.c - the work area: what it holds, how big it is, where each part lies.
  *
- * In order: the objects' per-frame state, the vertex cache (6 bytes a vertex, and 4 more for
- * Gouraud's colour or 6 for Phong's normal: frame.h), the bucket
- * heads (one per row), the bucket links (one per polygon: 2 bytes below 65535 polygons), the
- * depth row, the pixel row, and the pool of active records. The pool doubles as the per-row
- * record counts of the polygon pass, which are done with before the first record exists.
+ * In order: the objects' per-frame state; the vertex cache (6 bytes a vertex, and 4 more for
+ * Gouraud's colour or 6 for Phong's normal: frame.h); the row starts of the drawn list (one
+ * per row and one for its end); the depth row and the pixel row, which during the polygon
+ * pass hold its per-row record counts instead (frame.h, rec_delta); and the pool. The pool
+ * holds the drawn list, then the active records. The drawn list is filled in the polygon pass
+ * with each drawn polygon and its top row, 4 bytes (8 for 65535 polygons or more), then sorted
+ * by row and packed to the polygon alone, 2 bytes (4), so that the records start after it: a
+ * polygon that is culled or covers no pixel costs nothing here (about half of a closed mesh).
  */
 #include "frame.h"
 
@@ -33,20 +36,35 @@ static size_t vattr_bytes(shade_shading m)
     return m == SHADE_GOURAUD ? sizeof(uint32_t) : m == SHADE_PHONG ? sizeof(shade_vec3_q14) : 0u;
 }
 
+/* The depth and pixel rows, which the polygon pass's per-row counts share. */
+static size_t rows_bytes(const shade_work_dims *d)
+{
+    const size_t rows = align8(sizeof(uint32_t) * d->width) + align8((size_t)shade_format_bytes(d->format) * d->width);
+    const size_t counts = align8(sizeof(int32_t) * (d->height + 1u));
+    return rows > counts ? rows : counts;
+}
+
+/* A drawn-list entry during the polygon pass (polygon, top row), and after it (polygon). */
+static size_t entry_bytes(uint32_t polygons) { return wide_links(polygons) ? 8u : 4u; }
+static size_t index_bytes(uint32_t polygons) { return wide_links(polygons) ? 4u : 2u; }
+
 size_t shade__fixed_bytes(const shade_work_dims *d)
 {
     return align8(sizeof(objstate) * d->objects) + align8(sizeof(vcache) * d->vertices) +
-           align8(vattr_bytes(d->shading) * d->vertices) +
-           align8(sizeof(int32_t) * (d->height + 1u)) +
-           align8((wide_links(d->polygons) ? 4u : 2u) * (size_t)d->polygons) +
-           align8(sizeof(uint32_t) * d->width) + align8((size_t)shade_format_bytes(d->format) * d->width);
+           align8(vattr_bytes(d->shading) * d->vertices) + align8(sizeof(uint32_t) * (d->height + 1u)) +
+           rows_bytes(d);
+}
+
+size_t shade__list_bytes(const shade_work_dims *d)
+{
+    return align8(index_bytes(d->polygons) * (size_t)d->drawn);
 }
 
 size_t shade__pool_bytes(const shade_work_dims *d)
 {
-    const size_t recs = shade__rec_stride(d->shading) * d->edges;
-    const size_t counts = align8(sizeof(int32_t) * (d->height + 1u));
-    return recs > counts ? recs : counts;
+    const size_t pass = entry_bytes(d->polygons) * (size_t)d->drawn;
+    const size_t rows = shade__list_bytes(d) + shade__rec_stride(d->shading) * d->edges;
+    return pass > rows ? pass : rows;
 }
 
 size_t shade_work_size(const shade_work_dims *d)
@@ -60,16 +78,19 @@ void shade_scene_dims(const shade_scene *s, uint16_t width, uint16_t height, sha
     d->width = width;
     d->height = height;
     d->format = format;
-    d->vertices = d->polygons = d->edges = 0;
+    d->vertices = d->polygons = d->edges = d->drawn = 0;
     d->objects = s->object_count;
     d->shading = s->shading;
     for (uint8_t i = 0; i < s->object_count; i++) {
         const shade_mesh *m = s->objects[i].mesh;
         d->vertices += m->vertex_count;
         d->polygons += m->polygon_count;
+        d->drawn += m->polygon_count;
         /* worst case: every polygon active at once, clipped to its most vertices */
-        for (uint32_t p = 0; p < m->polygon_count; p++)
-            d->edges += shade_mesh_poly_count(m, p) + 6u;
+        if (!m->poly_start)
+            d->edges += m->polygon_count * (m->poly_size + 6u);
+        else /* poly_start[] runs from 0 to the index count */
+            d->edges += m->poly_start[m->polygon_count] - m->poly_start[0] + 6u * m->polygon_count;
     }
 }
 
@@ -83,37 +104,65 @@ void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_b
     f->vc_rgb = d->shading == SHADE_GOURAUD ? (uint32_t *)(void *)w : NULL;
     f->vc_n = d->shading == SHADE_PHONG ? (shade_vec3_q14 *)(void *)w : NULL;
     w += align8(vattr_bytes(d->shading) * d->vertices);
-    f->bucket_head = (int32_t *)(void *)w;
-    w += align8(sizeof(int32_t) * (d->height + 1u));
-    f->wide_links = wide_links(d->polygons);
-    f->bucket_next = w;
-    w += align8((f->wide_links ? 4u : 2u) * (size_t)d->polygons);
+    f->bucket_start = (uint32_t *)(void *)w;
+    w += align8(sizeof(uint32_t) * (d->height + 1u));
     f->zrow = (uint32_t *)(void *)w;
-    w += align8(sizeof(uint32_t) * d->width);
-    f->row = w;
-    w += align8((size_t)f->bpp * d->width);
-    f->pool = w;
     f->rec_delta = (int32_t *)(void *)w;
+    f->row = w + align8(sizeof(uint32_t) * d->width);
+    w += rows_bytes(d);
+    f->wide_links = wide_links(d->polygons);
+    f->list = w;
+    f->list_room = (uint32_t)((work_bytes - shade__fixed_bytes(d)) / entry_bytes(d->polygons));
+    f->work_end = (uint8_t *)work + work_bytes;
     f->rec_stride = shade__rec_stride(d->shading);
-    const size_t cap = (work_bytes - shade__fixed_bytes(d)) / f->rec_stride;
+    f->pool = NULL;
+    f->rec_capacity = 0;
+}
+
+void shade__layout_pool(frame *f, const shade_work_dims *d)
+{
+    f->pool = f->list + shade__list_bytes(d);
+    const size_t room = f->pool <= f->work_end ? (size_t)(f->work_end - f->pool) : 0u;
+    const size_t cap = room / f->rec_stride;
     f->rec_capacity = cap > NIL - 1u ? NIL - 1u : (uint32_t)cap;
 }
 
-/* The polygon after g in its bucket, or -1. */
-int32_t shade__next_polygon(const frame *f, uint32_t g)
-{
-    if (f->wide_links) {
-        const uint32_t v = ((const uint32_t *)f->bucket_next)[g];
-        return v == UINT32_MAX ? -1 : (int32_t)v;
-    }
-    const uint16_t v = ((const uint16_t *)f->bucket_next)[g];
-    return v == 0xFFFFu ? -1 : (int32_t)v;
-}
+/* Sorts the drawn list's n entries by top row in place, from the per-row counts in
+ * bucket_start, with `cursor` (h + 1 words) to work in: each row's next free place. Each entry
+ * not yet in its row's place is carried along the chain of entries it displaces, each of them
+ * put straight into its own row's place, until one belongs where the chain began (a cycle
+ * sort by rows, as an American flag sort does it: one pass, one store per entry, no extra
+ * memory; the order within a row is not the mesh's, which draws the same pixels). Then packs
+ * the entries to their polygons and leaves bucket_start[y] the first entry of row y
+ * (bucket_start[h] = n). Written once per entry width. */
+#define LIST_SORT(T)                                                                              \
+    do {                                                                                          \
+        T *e = (T *)(void *)f->list;                                                              \
+        for (uint32_t y = 0; y < (uint32_t)f->h; y++)                                             \
+            for (uint32_t i = cursor[y]; i < f->bucket_start[y + 1]; i = ++cursor[y]) {           \
+                T g = e[2 * i], b = e[2 * i + 1];                                                 \
+                while (b != y) {                                                                  \
+                    const uint32_t j = cursor[b]++;                                               \
+                    const T g2 = e[2 * j], b2 = e[2 * j + 1];                                     \
+                    e[2 * j] = g, e[2 * j + 1] = b;                                               \
+                    g = g2, b = b2;                                                               \
+                }                                                                                 \
+                e[2 * i] = g, e[2 * i + 1] = b;                                                   \
+            }                                                                                     \
+        for (uint32_t i = 0; i < n; i++) /* packed in place: entry i's polygon moves down */      \
+            e[i] = e[2 * i];                                                                      \
+    } while (0)
 
-void shade__set_next_polygon(frame *f, uint32_t g, int32_t next) /* next: a polygon, or -1 */
+void shade__list_sort(frame *f, uint32_t n, uint32_t *cursor)
 {
+    uint32_t sum = 0;
+    for (int32_t y = 0; y <= f->h; y++) {
+        const uint32_t c = f->bucket_start[y];
+        f->bucket_start[y] = cursor[y] = sum;
+        sum += c;
+    }
     if (f->wide_links)
-        ((uint32_t *)f->bucket_next)[g] = (uint32_t)next;
+        LIST_SORT(uint32_t);
     else
-        ((uint16_t *)f->bucket_next)[g] = (uint16_t)next;
+        LIST_SORT(uint16_t);
 }

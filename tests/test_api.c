@@ -70,7 +70,8 @@ static void test_example_in_the_header(void **state)
 static void test_install_and_pkg_config(void **state)
 {
     (void)state;
-    char path[200], cmd[3000];
+    char path[200], cmd[3000], want[32];
+    snprintf(want, sizeof want, "^%d.%d ok$", SHADE_VERSION_MAJOR, SHADE_VERSION_MINOR);
     snprintf(path, sizeof path, "%s/consumer.c", dir);
     FILE *f = fopen(path, "w");
     assert_non_null(f);
@@ -87,12 +88,12 @@ static void test_install_and_pkg_config(void **state)
              "export PKG_CONFIG_PATH=%s/root/usr/local/lib/pkgconfig PKG_CONFIG_SYSROOT_DIR=%s/root && "
              "cc %s/consumer.c $(pkg-config --cflags --libs scanshade) -o %s/consumer && "
              "readelf -d %s/consumer | grep -q 'NEEDED.*libscanshade.so.0' && "
-             "LD_LIBRARY_PATH=%s/root/usr/local/lib %s/consumer | grep -q '^0.3 ok$' && "
+             "LD_LIBRARY_PATH=%s/root/usr/local/lib %s/consumer | grep -q '%s' && "
              "nm -D --defined-only %s/root/usr/local/lib/libscanshade.so.0 | grep -q ' shade_render$' && "
              "! nm -D --defined-only %s/root/usr/local/lib/libscanshade.so.0 | grep -q -v ' shade_[a-z]' && "
              "cc %s/consumer.c $(pkg-config --cflags scanshade) %s/root/usr/local/lib/libscanshade.a -o %s/consumer-static && "
-             "! readelf -d %s/consumer-static | grep -q libscanshade && %s/consumer-static | grep -q '^0.3 ok$'",
-             dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir);
+             "! readelf -d %s/consumer-static | grep -q libscanshade && %s/consumer-static | grep -q '%s'",
+             dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, dir, want, dir, dir, dir, dir, dir, dir, dir, want);
     assert_int_equal(sh(cmd), 0);
 }
 

@@ -241,7 +241,7 @@ static void test_work_area_and_errors(void **state)
     assert_true(scene_reference(&hs, SHADE_GOURAUD));
     shade_work_dims d;
     shade_scene_dims(&hs.scene, W, H, SHADE_RGB565, &d);
-    d.edges = 0;
+    d.edges = d.drawn = 0; /* no room for the drawn list or a record: the fixed part alone */
     const size_t fixed = shade_work_size(&d);
     void *work = aligned_alloc(8, (shade_work_size(&(shade_work_dims){W, H, d.vertices, d.polygons, 4000, 1, SHADE_GOURAUD, SHADE_RGB565}) + 7) & ~(size_t)7);
     assert_non_null(work);
@@ -254,8 +254,15 @@ static void test_work_area_and_errors(void **state)
     assert_int_equal(shade_render(&hs.scene, &t, work, fixed, &st), SHADE_ERR_EDGES);
     assert_true(st.edges_needed > 0);
     assert_int_equal(c.begun, 0);
-    /* exactly the measured need is enough */
+    /* the drawn list without the records is still too little, a byte less than the need too */
+    d.drawn = st.polygons_drawn;
+    const size_t list_only = shade_work_size(&d);
+    assert_true(list_only > fixed);
+    assert_int_equal(shade_render(&hs.scene, &t, work, list_only, &st), SHADE_ERR_EDGES);
     d.edges = st.edges_needed;
+    assert_int_equal(shade_render(&hs.scene, &t, work, shade_work_size(&d) - 1, &st), SHADE_ERR_EDGES);
+    assert_int_equal(c.begun, 0);
+    /* exactly the measured need is enough */
     const uint32_t needed = st.edges_needed;
     assert_int_equal(shade_render(&hs.scene, &t, work, shade_work_size(&d), &st), SHADE_OK);
     assert_int_equal(st.edges_needed, needed);

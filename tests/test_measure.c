@@ -1,7 +1,7 @@
 /* test_measure.c - shade_measure against the renderer itself: for scenes seen from many
  * places (inside the objects too, where the near plane and the guard band clip), at several
  * sizes, in every mode, with and without culling, the size it gives is the size a dry run in
- * a worst-case work area reports through edges_needed, a render fits in exactly that size,
+ * a worst-case work area reports through edges_needed and polygons_drawn, a render fits in exactly that size,
  * and one byte less is refused. Its argument errors are the renderer's. */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -35,6 +35,7 @@ static size_t dry_run_size(const shade_scene *s, const shade_target *t)
     assert_int_equal(shade_render(s, &dry, work, worst, &st), SHADE_OK);
     free(work);
     d.edges = st.edges_needed;
+    d.drawn = st.polygons_drawn;
     return shade_work_size(&d);
 }
 

@@ -90,13 +90,15 @@ typedef struct shade_work_dims {
     uint8_t objects;
     shade_shading shading;
     shade_format format;
+    uint32_t drawn;       /* polygons drawn to make room for (stats.polygons_drawn), at most polygons */
 } shade_work_dims;
 
 /* Bytes of work area for these dimensions. */
 size_t shade_work_size(const shade_work_dims *d);
 
-/* Fills d for a scene at a size; d->edges is the worst case: every polygon's edges plus five
- * per polygon that clipping may add (always enough; a dry run usually finds far fewer). */
+/* Fills d for a scene at a size; d->edges and d->drawn are the worst case: every polygon drawn,
+ * with its edges plus five per polygon that clipping may add (always enough; a dry run usually
+ * finds far fewer: set d->edges = stats.edges_needed and d->drawn = stats.polygons_drawn). */
 void shade_scene_dims(const shade_scene *s, uint16_t width, uint16_t height, shade_format format,
                       shade_work_dims *d);
 
