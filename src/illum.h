@@ -8,15 +8,26 @@
 
 #define ILLUM_INLINE static inline __attribute__((always_inline))
 
-/* x^n for x in q1_15 in [0, 1] by repeated squaring, 32-bit products. */
+static inline uint32_t mul_q15(uint32_t a, uint32_t b)
+{
+    return (a * b + (1u << 14)) >> 15;
+}
+
+/* x^n for x in q1_15 in [0, 1] by repeated squaring, 32-bit products, from n's lowest bit up:
+ * the squarings below its lowest set bit, then the product starts as that power itself (1
+ * times it, rounded, is it exactly) and takes each higher power whose bit is set, with no
+ * squaring past the top bit. Shininess 32 is five squarings. */
 static inline uint32_t pow_q15(uint32_t x, uint32_t n)
 {
-    uint32_t r = 1u << 15;
-    while (n != 0) {
+    if (n == 0)
+        return 1u << 15;
+    for (; !(n & 1u); n >>= 1)
+        x = mul_q15(x, x);
+    uint32_t r = x;
+    for (n >>= 1; n != 0; n >>= 1) {
+        x = mul_q15(x, x);
         if (n & 1u)
-            r = (r * x + (1u << 14)) >> 15;
-        x = (x * x + (1u << 14)) >> 15;
-        n >>= 1;
+            r = mul_q15(r, x);
     }
     return r;
 }

@@ -211,6 +211,26 @@ static void test_clipper(void **state)
     assert_true(maxx <= band + 16 && maxx >= band - 16);
 }
 
+/* pow_q15 (illum.h) is the plain repeated squaring from the lowest bit, written out here with
+ * its product starting at 1 and a squaring after every bit, for every x in q1_15 and shininess
+ * 0 to 64 and the largest, 1024: starting the product at the lowest power and stopping at the
+ * top bit change nothing. */
+static void test_pow_plain(void **state)
+{
+    (void)state;
+    for (uint32_t n = 0; n <= 1024; n = n < 64 ? n + 1 : 1024 + (n == 1024))
+        for (uint32_t x = 0; x <= 32768; x++) {
+            uint32_t r = 32768, p = x;
+            for (uint32_t k = n; k != 0; k >>= 1) {
+                if (k & 1u)
+                    r = (r * p + 16384) >> 15;
+                p = (p * p + 16384) >> 15;
+            }
+            if (pow_q15(x, n) != r)
+                fail_msg("pow_q15(%u, %u) = %u, plain %u", x, n, pow_q15(x, n), r);
+        }
+}
+
 /* The specular term's skip (illum.h): below pow_q15_zero_max(n) every power is 0, so skipping
  * them changes nothing; just above it one is not. Every x, for shininess 1 to 128 and 1024. */
 static void test_pow_zero(void **state)
@@ -228,6 +248,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_dda_exact),
+        cmocka_unit_test(test_pow_plain),
         cmocka_unit_test(test_triangle_setup),
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_pow_zero),
