@@ -325,6 +325,50 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
 /* render.c: the checks and the frame's constants both passes (render, measure) share */
 shade_status shade__frame_start(frame *f, const shade_scene *s, const shade_target *t, shade_work_dims *d);
 
+/* (px - xa)(yb - ya) - (xb - xa)(py - ya) for an edge a -> b going down (yb > ya): >= 0 where
+ * the point lies at or right of the edge's crossing of its row. Coordinates of a drawn
+ * polygon lie within 2^19 of each other, so the differences fit 32 bits. */
+static inline int64_t edge_side(const pvert *a, const pvert *b, int32_t px, int32_t py)
+{
+    return recip_smul(px - a->x_q4, b->y_q4 - a->y_q4) - recip_smul(b->x_q4 - a->x_q4, py - a->y_q4);
+}
+
+/* Whether triangle v0 v1 v2 (sorted by y, v0 top; short_left: v1 lies left of the long edge
+ * v0 -> v2) covers the pixel centre (px, py), by the raster's own rules (setup.c, span.c): a
+ * row from the top vertex inclusive to the bottom one exclusive, and in the row from the left
+ * edge's crossing inclusive to the right edge's exclusive, the short side being v0 -> v1 above
+ * v1 and v1 -> v2 from it on. Exact, as the raster's steps are. */
+static inline int tri_covers(const pvert *v0, const pvert *v1, const pvert *v2, int short_left, int32_t px, int32_t py)
+{
+    if (py < v0->y_q4 || py >= v2->y_q4)
+        return 0;
+    const int upper = py < v1->y_q4;
+    const int64_t lng = edge_side(v0, v2, px, py), shrt = edge_side(upper ? v0 : v1, upper ? v1 : v2, px, py);
+    return short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0;
+}
+
+/* Whether a triangle whose candidate pixel centres (columns c0..c1, rows r0..r1, within the
+ * frame) are at most TINY_CENTRES covers any of them: most drawn triangles of a big mesh seen
+ * small are that small, and a good share of them covers none (between the pixel centres), so
+ * the test saves their set-up, their vertices' lighting and their rows. */
+#define TINY_CENTRES 6
+static inline int tri_covers_any(const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1)
+{
+    const pvert *v0 = &pv[0], *v1 = &pv[1], *v2 = &pv[2], *tmp;
+    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
+    if (v2->y_q4 < v1->y_q4) tmp = v1, v1 = v2, v2 = tmp;
+    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
+    /* the sign of twice the area, as setup.c takes it */
+    const int64_t den = recip_smul(v1->x_q4 - v0->x_q4, v2->y_q4 - v0->y_q4) -
+                        recip_smul(v2->x_q4 - v0->x_q4, v1->y_q4 - v0->y_q4);
+    const int short_left = den < 0;
+    for (int32_t j = r0; j <= r1; j++)
+        for (int32_t i = c0; i <= c1; i++)
+            if (tri_covers(v0, v1, v2, short_left, 16 * i + 8, 16 * j + 8))
+                return 1;
+    return 0;
+}
+
 /* The rows a built polygon covers and the records it takes there (0: it draws nothing), for
  * the polygon pass and shade_measure alike; inline, as it runs once a polygon a frame. */
 static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned n, int built, int32_t *top_out,
@@ -334,13 +378,14 @@ static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned
     /* no pixel centre (16 i + 8) inside its x extent: nothing to draw (common for the tiny
      * triangles of a big mesh seen small) */
     int has_centre = 0;
+    int32_t c0 = 0, c1 = -1;
     if (built == BUILD_DRAW) { /* screen x of a drawn polygon is far inside int32 */
         int32_t minx = pv[0].x_q4, maxx = pv[0].x_q4;
         for (unsigned k = 1; k < n; k++) {
             minx = pv[k].x_q4 < minx ? pv[k].x_q4 : minx;
             maxx = pv[k].x_q4 > maxx ? pv[k].x_q4 : maxx;
         }
-        const int32_t c0 = ceil16(minx - 8), c1 = ceil16(maxx - 8) - 1;
+        c0 = ceil16(minx - 8), c1 = ceil16(maxx - 8) - 1;
         has_centre = c0 <= c1 && c1 >= 0 && c0 < f->w;
     }
     if (has_centre && n == 3) { /* a triangle's edges cover every row from top to bottom */
@@ -352,6 +397,10 @@ static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned
         top = r0 < 0 ? 0 : r0;
         bottom = r1 > f->h - 1 ? f->h - 1 : r1;
         edges = top <= bottom;
+        c0 = c0 < 0 ? 0 : c0;
+        c1 = c1 > f->w - 1 ? f->w - 1 : c1;
+        if (edges && (int64_t)(c1 - c0 + 1) * (bottom - top + 1) <= TINY_CENTRES)
+            edges = tri_covers_any(pv, c0, c1, top, bottom);
         has_centre = 0;
     }
     for (unsigned k = 0; has_centre && k < n; k++) {

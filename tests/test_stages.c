@@ -211,6 +211,73 @@ static void test_clipper(void **state)
     assert_true(maxx <= band + 16 && maxx >= band - 16);
 }
 
+/* The tiny-triangle test (frame.h, tri_covers_any) against coverage written out here: on each
+ * row whose centre line y = 16 j + 8 lies in [ymin, ymax), the triangle's two crossings xa <= xb
+ * as exact fractions (from whichever two edges span the row), and the pixels i with
+ * xa <= 16 i + 8 < xb. Random triangles of every shape within a few pixels, vertices on and
+ * off pixel centres, both windings. */
+static int covered_written_out(const pvert *p, int32_t c0, int32_t c1, int32_t r0, int32_t r1)
+{
+    for (int32_t j = r0; j <= r1; j++) {
+        const int64_t yc = 16 * j + 8;
+        /* crossings as num / den with den > 0, from every edge with ya <= yc < yb */
+        int64_t num[3], den[3];
+        int found = 0;
+        for (int k = 0; k < 3; k++) {
+            const pvert *a = &p[k], *b = &p[(k + 1) % 3];
+            const pvert *t = a->y_q4 < b->y_q4 ? a : b, *u = a->y_q4 < b->y_q4 ? b : a;
+            if (t->y_q4 == u->y_q4 || yc < t->y_q4 || yc >= u->y_q4)
+                continue;
+            num[found] = (int64_t)t->x_q4 * (u->y_q4 - t->y_q4) + (int64_t)(u->x_q4 - t->x_q4) * (yc - t->y_q4);
+            den[found] = u->y_q4 - t->y_q4;
+            found++;
+        }
+        if (found != 2)
+            continue; /* the row misses the triangle (two crossings exactly when it meets it) */
+        const int lo = num[0] * den[1] <= num[1] * den[0] ? 0 : 1; /* the left crossing */
+        for (int32_t i = c0; i <= c1; i++) {
+            const int64_t xc = 16 * i + 8;
+            if (num[lo] <= xc * den[lo] && xc * den[1 - lo] < num[1 - lo])
+                return 1;
+        }
+    }
+    return 0;
+}
+
+static void test_tiny_cover(void **state)
+{
+    (void)state;
+    unsigned covered = 0, empty = 0;
+    for (int trial = 0; trial < 200000; trial++) {
+        pvert p[3];
+        const int32_t ox = 16 * rand_in(0, 8), oy = 16 * rand_in(0, 8), span = trial % 3 == 0 ? 16 : 40;
+        for (int k = 0; k < 3; k++) { /* a third on the q4 grid of pixel centres and halves */
+            p[k].x_q4 = ox + (trial % 5 == 0 ? 8 * rand_in(0, span / 8) : rand_in(0, span));
+            p[k].y_q4 = oy + (trial % 5 == 0 ? 8 * rand_in(0, span / 8) : rand_in(0, span));
+        }
+        const int64_t area2 = (int64_t)(p[1].x_q4 - p[0].x_q4) * (p[2].y_q4 - p[0].y_q4) -
+                              (int64_t)(p[2].x_q4 - p[0].x_q4) * (p[1].y_q4 - p[0].y_q4);
+        if (area2 == 0)
+            continue; /* skipped before it gets here */
+        int32_t minx = p[0].x_q4, maxx = minx, miny = p[0].y_q4, maxy = miny;
+        for (int k = 1; k < 3; k++) {
+            minx = p[k].x_q4 < minx ? p[k].x_q4 : minx, maxx = p[k].x_q4 > maxx ? p[k].x_q4 : maxx;
+            miny = p[k].y_q4 < miny ? p[k].y_q4 : miny, maxy = p[k].y_q4 > maxy ? p[k].y_q4 : maxy;
+        }
+        const int32_t c0 = ceil16(minx - 8), c1 = ceil16(maxx - 8) - 1, r0 = first_row(miny), r1 = last_row(maxy);
+        if (c0 > c1 || r0 > r1)
+            continue;
+        const int want = covered_written_out(p, c0, c1, r0, r1);
+        if (tri_covers_any(p, c0, c1, r0, r1) != want)
+            fail_msg("(%d,%d) (%d,%d) (%d,%d): tiny test %d, written out %d", p[0].x_q4, p[0].y_q4, p[1].x_q4,
+                     p[1].y_q4, p[2].x_q4, p[2].y_q4, !want, want);
+        covered += (unsigned)want;
+        empty += (unsigned)!want;
+    }
+    print_message("tiny triangles: %u cover a pixel centre, %u cover none\n", covered, empty);
+    assert_true(covered > 1000 && empty > 1000);
+}
+
 /* pow_q15 (illum.h) is the plain repeated squaring from the lowest bit, written out here with
  * its product starting at 1 and a squaring after every bit, for every x in q1_15 and shininess
  * 0 to 64 and the largest, 1024: starting the product at the lowest power and stopping at the
@@ -249,6 +316,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_dda_exact),
         cmocka_unit_test(test_pow_plain),
+        cmocka_unit_test(test_tiny_cover),
         cmocka_unit_test(test_triangle_setup),
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_pow_zero),
