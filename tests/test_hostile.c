@@ -243,7 +243,7 @@ static void test_work_area_and_errors(void **state)
     shade_scene_dims(&hs.scene, W, H, SHADE_RGB565, &d);
     d.edges = d.drawn = 0; /* no room for the drawn list or a record: the fixed part alone */
     const size_t fixed = shade_work_size(&d);
-    void *work = aligned_alloc(8, (shade_work_size(&(shade_work_dims){W, H, d.vertices, d.polygons, 4000, 1, SHADE_GOURAUD, SHADE_RGB565}) + 7) & ~(size_t)7);
+    void *work = aligned_alloc(8, (shade_work_size(&(shade_work_dims){W, H, d.vertices, d.polygons, 4000, 1, SHADE_GOURAUD, SHADE_RGB565, d.polygons}) + 7) & ~(size_t)7);
     assert_non_null(work);
     checker c = {0, 0, 0, 0, -1};
     const shade_sink sink = {&c, ck_begin, ck_row, ck_end};
