@@ -44,10 +44,16 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     /* Assembled again rather than kept from the polygon pass: the cache holds everything a
      * triangle needs, and keeping set-up for every polygon would cost far more memory. */
     pvert pv[CLIP_VERTS];
-    unsigned n;
+    unsigned n = 3;
     int clipped;
-    if (shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW)
+    const shade_mesh *m = f->s->objects[oi].mesh;
+    if (!m->poly_start && m->poly_size == 3 &&
+        shade__build_triangle(f, f->vc + f->obj[oi].first_vertex, m->indices + 3 * p, 0, pv) == BUILD_DRAW) {
+        for (unsigned k = 0; k < 3; k++) /* the short way (frame.h): it was drawn, so no culling */
+            shade__vertex_attrs(f, &f->obj[oi], m, m->indices[3 * p + k], pv[k].a);
+    } else if (shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW) {
         return; /* cannot happen: the polygon pass filed only drawable polygons */
+    }
     const uint16_t i = take_rec(f);
     rec_head *h = rec_at(f, i);
     h->object = oi;

@@ -82,7 +82,7 @@ unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int3
 }
 
 /* Attributes of mesh vertex v of object o, in the formats set-up takes. */
-static void vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
+void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
 {
     const uint32_t i = o->first_vertex + v;
     if (f->s->shading == SHADE_FLAT)
@@ -129,26 +129,13 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
     const vcache *vc = f->vc + o->first_vertex;
     *clipped = 0;
     if (count == 3) { /* the common case, without the loops */
-        const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
-        if (c0->x != VC_CLIPPED && c1->x != VC_CLIPPED && c2->x != VC_CLIPPED) {
-            const int32_t cx = 8 * f->w, cy = 8 * f->h;
-            /* twice the signed area (y runs down, so front faces come out negative) */
-            const int64_t area2 = recip_smul(c1->x - c0->x, c2->y - c0->y) - recip_smul(c2->x - c0->x, c1->y - c0->y);
-            const int32_t minx = c0->x < c1->x ? (c0->x < c2->x ? c0->x : c2->x) : (c1->x < c2->x ? c1->x : c2->x);
-            const int32_t maxx = c0->x > c1->x ? (c0->x > c2->x ? c0->x : c2->x) : (c1->x > c2->x ? c1->x : c2->x);
-            if (area2 == 0 || maxx + cx <= 8 || minx + cx > 16 * f->w - 8)
-                return BUILD_SKIPPED;
-            if (area2 > 0 && !(f->s->flags & SHADE_NO_CULL))
-                return BUILD_CULLED;
-            pv[0].x_q4 = cx + c0->x, pv[0].y_q4 = cy + c0->y, pv[0].z = (uint32_t)c0->z << 16;
-            pv[1].x_q4 = cx + c1->x, pv[1].y_q4 = cy + c1->y, pv[1].z = (uint32_t)c1->z << 16;
-            pv[2].x_q4 = cx + c2->x, pv[2].y_q4 = cy + c2->y, pv[2].z = (uint32_t)c2->z << 16;
-            if (with_attrs)
-                for (unsigned k = 0; k < 3; k++)
-                    vertex_attrs(f, o, m, idx[k], pv[k].a);
-            *n = 3;
-            return BUILD_DRAW;
-        }
+        const int r = shade__build_triangle(f, vc, idx, !(f->s->flags & SHADE_NO_CULL), pv);
+        if (r == BUILD_DRAW && with_attrs)
+            for (unsigned k = 0; k < 3; k++)
+                shade__vertex_attrs(f, o, m, idx[k], pv[k].a);
+        *n = 3;
+        if (r != BUILD_GENERAL)
+            return r;
     }
     uint8_t any = 0, all = 0xFF;
     for (uint32_t k = 0; k < count; k++) {
@@ -167,7 +154,7 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
             pv[k].y_q4 = cy + c->y;
             pv[k].z = (uint32_t)c->z << 16;
             if (with_attrs)
-                vertex_attrs(f, o, m, idx[k], pv[k].a);
+                shade__vertex_attrs(f, o, m, idx[k], pv[k].a);
         }
         *n = count;
     } else {
@@ -176,7 +163,7 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
         for (uint32_t k = 0; k < count; k++) {
             shade__eye_point(o, shade__mesh_point(m, idx[k]), eye[k]);
             if (with_attrs)
-                vertex_attrs(f, o, m, idx[k], attrs[k]);
+                shade__vertex_attrs(f, o, m, idx[k], attrs[k]);
         }
         *n = shade__clip_polygon(f, (const int64_t(*)[3])eye, (const int32_t(*)[MAX_ATTRS])attrs, count, any,
                                  with_attrs ? f->nattr : 0, pv);

@@ -316,9 +316,35 @@ void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *
 shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n);
 
 /* clip.c */
-enum { BUILD_DRAW, BUILD_CULLED, BUILD_SKIPPED };
+enum { BUILD_DRAW, BUILD_CULLED, BUILD_SKIPPED, BUILD_GENERAL };
+
+/* The common case of assembly, inline where the polygon pass and build_polygon take it: a
+ * triangle whose vertices all lie in the cache band (idx: its three indices into the object's
+ * cache vc). Its screen vertices (positions only) into pv and BUILD_DRAW, or BUILD_SKIPPED
+ * (no area, or wholly left or right of the frame), BUILD_CULLED (a back face, when cull), or
+ * BUILD_GENERAL: a vertex lies outside, so it goes the general way (build_polygon). */
+static inline int shade__build_triangle(const frame *f, const vcache *vc, const uint16_t *idx, int cull, pvert *pv)
+{
+    const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
+    if (c0->x == VC_CLIPPED || c1->x == VC_CLIPPED || c2->x == VC_CLIPPED)
+        return BUILD_GENERAL;
+    const int32_t cx = 8 * f->w, cy = 8 * f->h;
+    /* twice the signed area (y runs down, so front faces come out negative) */
+    const int64_t area2 = recip_smul(c1->x - c0->x, c2->y - c0->y) - recip_smul(c2->x - c0->x, c1->y - c0->y);
+    const int32_t minx = c0->x < c1->x ? (c0->x < c2->x ? c0->x : c2->x) : (c1->x < c2->x ? c1->x : c2->x);
+    const int32_t maxx = c0->x > c1->x ? (c0->x > c2->x ? c0->x : c2->x) : (c1->x > c2->x ? c1->x : c2->x);
+    if (area2 == 0 || maxx + cx <= 8 || minx + cx > 16 * f->w - 8)
+        return BUILD_SKIPPED;
+    if (area2 > 0 && cull)
+        return BUILD_CULLED;
+    pv[0].x_q4 = cx + c0->x, pv[0].y_q4 = cy + c0->y, pv[0].z = (uint32_t)c0->z << 16;
+    pv[1].x_q4 = cx + c1->x, pv[1].y_q4 = cy + c1->y, pv[1].z = (uint32_t)c1->z << 16;
+    pv[2].x_q4 = cx + c2->x, pv[2].y_q4 = cy + c2->y, pv[2].z = (uint32_t)c2->z << 16;
+    return BUILD_DRAW;
+}
 unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int32_t (*attrs)[MAX_ATTRS],
                              unsigned n, uint8_t planes, unsigned nattr, pvert *out);
+void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a);
 int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert *pv, unsigned *n,
                          int *clipped);
 

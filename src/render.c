@@ -77,13 +77,20 @@ static void polygon_pass(frame *f)
 {
     for (int32_t y = 0; y <= f->h; y++)
         f->bucket_start[y] = 0, f->rec_delta[y] = 0;
+    const int cull = !(f->s->flags & SHADE_NO_CULL);
     for (uint8_t i = 0; i < f->s->object_count; i++) {
         const shade_mesh *m = f->s->objects[i].mesh;
+        const vcache *vc = f->vc + f->obj[i].first_vertex;
+        const int triangles = !m->poly_start && m->poly_size == 3;
         for (uint32_t p = 0; p < m->polygon_count; p++) {
             pvert pv[CLIP_VERTS];
-            unsigned n;
-            int clipped;
-            const int r = shade__build_polygon(f, i, p, 0, pv, &n, &clipped);
+            unsigned n = 3;
+            int clipped = 0;
+            /* a triangle mesh's triangles the short way (frame.h), anything else through
+             * build_polygon, which takes the same short way first */
+            int r = triangles ? shade__build_triangle(f, vc, m->indices + 3 * p, cull, pv) : BUILD_GENERAL;
+            if (r == BUILD_GENERAL)
+                r = shade__build_polygon(f, i, p, 0, pv, &n, &clipped);
             f->st.polygons_clipped += (uint32_t)clipped;
             if (r == BUILD_CULLED) {
                 f->st.polygons_culled++;
