@@ -77,8 +77,8 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
      * mesh, which abut, come left to right and each lands beyond what the row has drawn: such a
      * span needs no depth test (span.c). The order is kept only where the list stays sorted on
      * its own, which it does while triangles do not cross; any order draws the same pixels.
-     * Neighbours in a mesh tend to be neighbours in its bucket, so the search starts from the
-     * row's last insertion when that lies to the left, and gives up after SORT_STEPS records
+     * Neighbours on screen often join on the same row, so the search starts from the row's
+     * last insertion when that lies to the left, and gives up after SORT_STEPS records
      * (a big mesh's long list would cost more to search than its small spans save). */
     uint16_t prev = NIL, k = f->head_rec;
     if (h->y_last - row < SORT_MIN_ROWS) { /* a few rows: the search costs more than they gain */

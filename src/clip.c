@@ -104,7 +104,7 @@ void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint3
         const shade_vec3_q14 n = f->vc_n[i];
         a[0] = (int32_t)n.x * 65536, a[1] = (int32_t)n.y * 65536, a[2] = (int32_t)n.z * 65536;
         /* The eye position is recomputed rather than cached: only point lights and a local
-         * viewer need it, and the cache stays 12 bytes a vertex. */
+         * viewer need it, and the cache stays 12 bytes a vertex (frame.h). */
         if (o->light.has_point) {
             int64_t e[3];
             shade__eye_point(o, shade__mesh_point(m, v), e);
