@@ -24,16 +24,21 @@ static int left_of(const tri_rec *a, const tri_rec *b)
     const pdda *l = &a->left, *r = &b->left;
     if (l->p != r->p)
         return l->p < r->p;
-    const int64_t fl = (int64_t)(l->e + 1) * r->den, fr = (int64_t)(r->e + 1) * l->den;
+    const uint64_t fl = recip_umul(l->e + 1, r->den), fr = recip_umul(r->e + 1, l->den);
     if (fl != fr)
         return fl < fr;
     /* slopes: (step den + estep) / den is 16 dx / den, so |step den + estep| < 2^23 */
-    const int64_t sl = (int64_t)l->step * l->den + l->estep, sr = (int64_t)r->step * r->den + r->estep;
-    return sl * r->den < sr * l->den;
+    const int32_t sl = l->step * (int32_t)l->den + (int32_t)l->estep, sr = r->step * (int32_t)r->den + (int32_t)r->estep;
+    return recip_smul(sl, (int32_t)r->den) < recip_smul(sr, (int32_t)l->den); /* den < 2^20 */
 }
 
+/* The search's limits. A triangle of fewer rows than SORT_MIN_ROWS goes to the front unsorted:
+ * its spans are short, and the search (64-bit products on a Cortex-M0) costs more than its
+ * untested spans save. Measured (make bench): 16 rows against 8, the microbit's Gouraud frame
+ * 200.3 -> 195.9 instructions a covered pixel and the an385's 139.4 -> 137.5, the x86 sphere's
+ * within 0.1 %. */
 #define SORT_STEPS 24
-#define SORT_MIN_ROWS 8
+#define SORT_MIN_ROWS 16
 
 void shade__activate(frame *f, uint32_t g, int32_t row)
 {

@@ -425,7 +425,7 @@ static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned
         edges = top <= bottom;
         c0 = c0 < 0 ? 0 : c0;
         c1 = c1 > f->w - 1 ? f->w - 1 : c1;
-        if (edges && (int64_t)(c1 - c0 + 1) * (bottom - top + 1) <= TINY_CENTRES)
+        if (edges && (c1 - c0 + 1) * (bottom - top + 1) <= TINY_CENTRES) /* each within the frame */
             edges = tri_covers_any(pv, c0, c1, top, bottom);
         has_centre = 0;
     }

@@ -14,6 +14,8 @@
 #ifndef SCANSHADE_RECIP_H
 #define SCANSHADE_RECIP_H
 
+#include "scanshade/fixed.h" /* shade_asr */
+
 #include <stdint.h>
 
 /* 32 x 32 -> 64-bit products. A Cortex-M0 has only a 32 x 32 -> 32 multiply, and GCC makes
@@ -41,9 +43,17 @@ static inline uint64_t recip_umul(uint32_t a, uint32_t b)
 }
 
 /* The signed product from the unsigned one: read as unsigned, a negative factor brought 2^32
- * times the other factor too much. */
+ * times the other factor too much. Set-up's factors are often small (screen differences in
+ * q28_4 below 2^15): two such multiply in 32 bits, and one such b by a's two halves,
+ * (a_hi 2^16 + a_lo) b with a_lo b below 2^31 in magnitude. */
 static inline int64_t recip_smul_halves(int32_t a, int32_t b)
 {
+    if ((uint32_t)b + 0x8000u < 0x10000u) {
+        if ((uint32_t)a + 0x8000u < 0x10000u)
+            return (int64_t)(a * b);
+        const int32_t lo = (int32_t)((uint32_t)a & 0xFFFFu) * b, hi = shade_asr(a, 16) * b;
+        return (int64_t)hi * 65536 + lo;
+    }
     const uint64_t u = recip_umul_halves((uint32_t)a, (uint32_t)b);
     const uint32_t hi = (uint32_t)(u >> 32) - (a < 0 ? (uint32_t)b : 0u) - (b < 0 ? (uint32_t)a : 0u);
     return (int64_t)((uint64_t)hi << 32 | (uint32_t)u);
@@ -132,7 +142,13 @@ static inline int64_t recip_div(int64_t n, shade_recip r)
 {
     const uint64_t a = n < 0 ? 0 - (uint64_t)n : (uint64_t)n;
     /* a m = hi 2^32 + (lo mod 2^32), 95 bits, from two 32 x 32 -> 64-bit products */
-    const uint64_t lo = recip_umul((uint32_t)a, r.m), hi = recip_umul((uint32_t)(a >> 32), r.m) + (lo >> 32);
+    const uint64_t lo = recip_umul((uint32_t)a, r.m);
+#if defined(__ARM_ARCH_6M__)
+    /* the M0 builds each product from four: the high one only when a has high bits */
+    const uint64_t hi = (a >> 32 ? recip_umul((uint32_t)(a >> 32), r.m) : 0u) + (lo >> 32);
+#else
+    const uint64_t hi = recip_umul((uint32_t)(a >> 32), r.m) + (lo >> 32);
+#endif
     const unsigned k = r.sh - 32; /* the quotient is hi / 2^k, to within a unit */
     const uint64_t q = k == 0 ? hi + ((uint32_t)lo >> 31) : (hi + (UINT64_C(1) << (k - 1))) >> k;
     return n < 0 ? -(int64_t)q : (int64_t)q;

@@ -72,8 +72,10 @@ static int check_scene(const shade_scene *s, const shade_target *t)
 }
 
 /* Lists every drawable polygon with its top row, counts them per row, and counts the records
- * each row holds. Entries past the list's room are counted, not kept: the render then stops. */
-static void polygon_pass(frame *f)
+ * each row holds. Entries past the list's room are counted, not kept: the render then stops.
+ * Out of line, so that its polygon (a clipped one's vertices) is not on the stack beneath the
+ * rows', which assemble polygons of their own (a micro:bit has 4 KB of stack). */
+static __attribute__((noinline)) void polygon_pass(frame *f)
 {
     for (int32_t y = 0; y <= f->h; y++)
         f->bucket_start[y] = 0, f->rec_delta[y] = 0;

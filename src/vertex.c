@@ -121,8 +121,8 @@ void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *
      * depth's taken here once, tan's once a frame. */
     const shade_recip rd = recip_of((uint64_t)depth);
     /* depth in [2^4, 2^31) and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
-    *x_q4 = clamp_screen(recip_div(f->proj_x * e[0], recip_mul(rd, f->r_tan_x)));
-    *y_q4 = clamp_screen(-recip_div(f->proj_y * e[1], recip_mul(rd, f->r_tan_y)));
+    *x_q4 = clamp_screen(recip_div(recip_smul64(f->proj_x, (int32_t)e[0]), recip_mul(rd, f->r_tan_x)));
+    *y_q4 = clamp_screen(-recip_div(recip_smul64(f->proj_y, (int32_t)e[1]), recip_mul(rd, f->r_tan_y)));
     /* near <= 2^24 so near * 2^32 fits; depth >= near keeps the quotient <= 2^32 */
     const int64_t d = recip_div((int64_t)c->near << 32, rd);
     const int64_t lo = (int64_t)DEPTH_MIN << 16, hi = (int64_t)DEPTH_MAX << 16;

@@ -94,7 +94,8 @@ static void test_span_drift(void **state)
 static void test_mul_halves(void **state)
 {
     (void)state;
-    static const uint32_t edge[] = {0, 1, 2, 0xFFFFu, 0x10000u, 0x7FFFFFFFu, 0x80000000u, 0xFFFFFFFEu, 0xFFFFFFFFu, 0x12345678u};
+    static const uint32_t edge[] = {0, 1, 2, 0x7FFFu, 0x8000u, 0xFFFFu, 0x10000u, 0x7FFFFFFFu, 0x80000000u, 0xFFFF8000u,
+                                    0xFFFF7FFFu, 0xFFFFFFFEu, 0xFFFFFFFFu, 0x12345678u};
     for (size_t i = 0; i < sizeof edge / sizeof edge[0]; i++)
         for (size_t j = 0; j < sizeof edge / sizeof edge[0]; j++) {
             assert_true(recip_umul_halves(edge[i], edge[j]) == (uint64_t)edge[i] * edge[j]);
@@ -106,6 +107,10 @@ static void test_mul_halves(void **state)
             (uint64_t)recip_smul64((int64_t)(int32_t)a * (1 << (trial % 3)), (int32_t)b) !=
                 (uint64_t)((int64_t)(int32_t)a * (1 << (trial % 3))) * (uint64_t)(int64_t)(int32_t)b)
             fail_msg("%08x x %08x", a, b);
+        /* signed factors of every bit length, small negative ones too (the 16-bit short cuts) */
+        const int32_t sa = (int32_t)(uint32_t)rnd() / (1 << (rnd() % 31)), sb = (int32_t)(uint32_t)rnd() / (1 << (rnd() % 31));
+        if (recip_smul_halves(sa, sb) != (int64_t)sa * sb)
+            fail_msg("%d x %d", sa, sb);
         /* the 64 x 32 form modulo 2^64, for a of every bit length and sign */
         const uint64_t a64 = rnd() >> (rnd() % 64);
         const uint64_t want = a64 * (uint64_t)(int64_t)(int32_t)b;
