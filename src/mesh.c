@@ -18,9 +18,18 @@ uint32_t shade_mesh_check(const shade_mesh *m)
     /* The polygons' indices lie one after another from 0: every one in one pass (run every
      * frame, so kept to a load and a compare each), and the first bad polygon found after. */
     const uint32_t total = m->poly_start ? m->poly_start[m->polygon_count] : m->polygon_count * m->poly_size;
-    uint16_t top = 0;
-    for (uint32_t k = 0; k < total; k++)
-        top = m->indices[k] > top ? m->indices[k] : top;
+    /* four running maxima, so that the compares do not wait on each other */
+    uint16_t t0 = 0, t1 = 0, t2 = 0, t3 = 0;
+    uint32_t i = 0;
+    for (; i + 4 <= total; i += 4) {
+        const uint16_t *ix = m->indices + i;
+        t0 = ix[0] > t0 ? ix[0] : t0, t1 = ix[1] > t1 ? ix[1] : t1;
+        t2 = ix[2] > t2 ? ix[2] : t2, t3 = ix[3] > t3 ? ix[3] : t3;
+    }
+    for (; i < total; i++)
+        t0 = m->indices[i] > t0 ? m->indices[i] : t0;
+    t0 = t1 > t0 ? t1 : t0, t2 = t3 > t2 ? t3 : t2;
+    const uint16_t top = t2 > t0 ? t2 : t0;
     if (top < m->vertex_count)
         return 0;
     for (uint32_t p = 0; p < m->polygon_count; p++) {
