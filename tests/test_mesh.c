@@ -154,6 +154,19 @@ static void test_mesh_check(void **state)
     assert_int_equal(shade_mesh_check(&m), 0);
     m.polygon_count = 2; /* second triangle names vertex 3 */
     assert_int_equal(shade_mesh_check(&m), 2);
+    /* one bad index at each place of a 7-triangle mesh, in the four-at-a-time part and the
+     * tail alike: the polygon holding it is named */
+    {
+        uint16_t many[21];
+        shade_mesh big = m;
+        big.indices = many, big.polygon_count = 7;
+        for (unsigned bad = 0; bad < 21; bad++) {
+            for (unsigned k = 0; k < 21; k++)
+                many[k] = (uint16_t)(k % 3);
+            many[bad] = 3;
+            assert_int_equal(shade_mesh_check(&big), bad / 3 + 1);
+        }
+    }
     m.polygon_count = 1;
     m.poly_size = 2;
     assert_int_equal(shade_mesh_check(&m), UINT32_MAX);
