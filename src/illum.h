@@ -90,7 +90,8 @@ ILLUM_INLINE void fast_lights_load(fast_lights *fl, const objstate *o)
 ILLUM_INLINE void phong_fast(const fast_lights *fl, unsigned count, int spec, int32_t nx, int32_t ny, int32_t nz,
                               uint32_t rgb[3])
 {
-    const uint32_t len2 = (uint32_t)(nx * nx) + (uint32_t)(ny * ny) + (uint32_t)(nz * nz); /* q2_30 */
+    /* q2_30; squared unsigned, so that even a normal past 1 (none is) could not overflow */
+    const uint32_t len2 = (uint32_t)nx * (uint32_t)nx + (uint32_t)ny * (uint32_t)ny + (uint32_t)nz * (uint32_t)nz;
     const int64_t k = rsqrt_near_unit_q16(len2); /* 1 / |n|, q16_16 */
     int32_t c0 = fl->ambient[0], c1 = fl->ambient[1], c2 = fl->ambient[2];
     for (unsigned i = 0; i < count; i++) {

@@ -187,14 +187,23 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
         const int64_t dxq = (int64_t)(bot->x_q4 - top->x_q4) * 4096; /* q28_4 to q16_16 */
         /* the textbook's dI = (I2 - I1) / (y2 - y1) for every value, by one reciprocal */
         const shade_recip rdy = recip_of((uint64_t)dy);
-        e->dx_q16 = (int32_t)recip_div(dxq * 16, rdy);
-        e->x_q16 = (int32_t)((int64_t)top->x_q4 * 4096 + recip_div(dxq * off, rdy));
-        e->dz = (uint32_t)step_edge_delta(top->z, bot->z, rdy);
-        e->z = (uint32_t)step_edge_start(top->z, bot->z, rdy, off);
         const unsigned na = f->nattr;
-        for (unsigned c = 0; c < na; c++) {
-            e->attr[c] = step_edge_start(top->a[c], bot->a[c], rdy, off);
-            e->attr[na + c] = step_edge_delta(top->a[c], bot->a[c], rdy);
+        if (off < 16) { /* the usual case, the edge's top within a row above its first */
+            int32_t z;
+            e->dx_q16 = step_edge_delta_start((int64_t)top->x_q4 * 4096, (int64_t)bot->x_q4 * 4096, rdy, off, &e->x_q16);
+            e->dz = (uint32_t)step_edge_delta_start(top->z, bot->z, rdy, off, &z);
+            e->z = (uint32_t)z;
+            for (unsigned c = 0; c < na; c++)
+                e->attr[na + c] = step_edge_delta_start(top->a[c], bot->a[c], rdy, off, &e->attr[c]);
+        } else { /* rows below its top (it starts above the frame): by the ratio directly */
+            e->dx_q16 = (int32_t)recip_div(dxq * 16, rdy);
+            e->x_q16 = (int32_t)((int64_t)top->x_q4 * 4096 + recip_div(dxq * off, rdy));
+            e->dz = (uint32_t)step_edge_delta(top->z, bot->z, rdy);
+            e->z = (uint32_t)step_edge_start(top->z, bot->z, rdy, off);
+            for (unsigned c = 0; c < na; c++) {
+                e->attr[c] = step_edge_start(top->a[c], bot->a[c], rdy, off);
+                e->attr[na + c] = step_edge_delta(top->a[c], bot->a[c], rdy);
+            }
         }
         uint16_t *link = &head; /* into the list by first row */
         while (*link != NIL && ((const nedge_rec *)rec_at(f, *link))->y_first <= e->y_first)

@@ -29,6 +29,17 @@ static inline int32_t step_edge_start(int64_t a0, int64_t a1, shade_recip r_dy, 
     return (int32_t)(uint32_t)(a0 + recip_div((a1 - a0) * off_q4, r_dy));
 }
 
+/* The per-scanline step as step_edge_delta gives it, and into *start the value off_q4 (< 16)
+ * below a0 from that step before it is cut to 32 bits: a0 + dI off / 16, within two units of
+ * step_edge_start (the step is within one, and off / 16 < 1), for one product instead of a
+ * second division by the reciprocal. */
+static inline int32_t step_edge_delta_start(int64_t a0, int64_t a1, shade_recip r_dy, int32_t off_q4, int32_t *start)
+{
+    const int64_t d = recip_div((a1 - a0) * 16, r_dy); /* below 2^41: |a1 - a0| < 2^33, dy >= 1 */
+    *start = (int32_t)(uint32_t)(a0 + shade_asr64(d * off_q4, 4));
+    return (int32_t)(uint32_t)d;
+}
+
 /* 2^46 / w for a span w_q16 in [1, 2^15) pixels wide (so the result is at most 2^30), from
  * below and within a few units, without a 64-bit division: w normalised to [2^31, 2^32) and
  * its reciprocal's mantissa (recip.h) scaled back. */

@@ -60,6 +60,36 @@ static void test_edge_drift(void **state)
 }
 
 /* Along a span: pixels k = 0..n-1 at centres off + k right of the left edge. */
+/* An n-gon edge's start from its step (step_edge_delta_start): modulo 2^32, within two units
+ * and the reciprocal's 2^-29 of the step (recip.h) of the direct ratio a0 + (a1 - a0) off / dy
+ * written out in exact integers, for values of every size a value takes (32 bits signed or
+ * unsigned: a depth, a normal's q2_30), steep and flat edges (a step that wraps in 32 bits
+ * must not carry its wrap into the start) and every offset under a row. */
+static void test_edge_start(void **state)
+{
+    (void)state;
+    long worst = 0;
+    for (int trial = 0; trial < 1000000; trial++) {
+        const unsigned bits = 1 + (unsigned)(rnd() % 32);
+        const int64_t a0 = (int64_t)(rnd() >> (64 - bits)) - (trial & 1 ? 0 : (INT64_C(1) << (bits - 1)));
+        const int64_t a1 = (int64_t)(rnd() >> (64 - bits)) - (trial & 2 ? 0 : (INT64_C(1) << (bits - 1)));
+        const int32_t dy = 1 + (int32_t)(rnd() % (trial % 3 ? 64 : 65536)), off = (int32_t)(rnd() % 16);
+        int32_t start;
+        const int32_t d = step_edge_delta_start(a0, a1, recip_of((uint64_t)dy), off, &start);
+        assert_int_equal(d, step_edge_delta(a0, a1, recip_of((uint64_t)dy)));
+        /* the exact value, floor((a0 dy + (a1 - a0) off) / dy), |numerator| < 2^54 */
+        const int64_t num = a0 * dy + (a1 - a0) * off;
+        const int64_t exact = num >= 0 ? num / dy : -((-num + dy - 1) / dy);
+        const int64_t diff = (int32_t)(uint32_t)((uint64_t)start - (uint64_t)exact);
+        const int64_t err = diff < 0 ? -diff : diff, step = (a1 - a0) * 16 / dy;
+        if ((double)err > 2.0 + fabs((double)step) * 0x1p-29)
+            fail_msg("a0 %lld a1 %lld dy %d off %d: start %d, exact %lld", (long long)a0, (long long)a1, dy, off, start,
+                     (long long)exact);
+        worst = err > worst ? (long)err : worst;
+    }
+    print_message("edge start from its step: within %ld units of the ratio\n", worst);
+}
+
 static void test_span_drift(void **state)
 {
     (void)state;
@@ -157,6 +187,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_edge_drift),
+        cmocka_unit_test(test_edge_start),
         cmocka_unit_test(test_span_drift),
         cmocka_unit_test(test_recip), cmocka_unit_test(test_mul_halves),
     };
