@@ -34,7 +34,7 @@ static int left_of(const tri_rec *a, const tri_rec *b)
 
 /* The search's limits. A triangle of fewer rows than SORT_MIN_ROWS goes to the front unsorted:
  * its spans are short, and the search (64-bit products on a Cortex-M0) costs more than its
- * untested spans save. Measured (make bench): 16 rows against 8, the microbit's Gouraud frame
+ * untested spans save. Measured under QEMU -icount shift=0: 16 rows against 8, the microbit's Gouraud frame
  * 200.3 -> 195.9 instructions a covered pixel and the an385's 139.4 -> 137.5, the x86 sphere's
  * within 0.1 %. */
 #define SORT_STEPS 24
