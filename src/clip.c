@@ -81,41 +81,6 @@ unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int3
     return cn;
 }
 
-/* Attributes of mesh vertex v of object o, in the formats set-up takes. */
-void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
-{
-    const uint32_t i = o->first_vertex + v;
-    if (f->s->shading == SHADE_FLAT)
-        return; /* a flat polygon's colour comes from its face (setup.c) */
-    if (f->s->shading == SHADE_GOURAUD ? f->vc_rgb[i] == VC_UNLIT_RGB : f->vc_n[i].x == VC_UNLIT_N)
-        shade__vertex_shade(f, o, m, v); /* its first use this frame */
-    if (f->s->shading == SHADE_GOURAUD && f->format == SHADE_RGB565) {
-        /* q8_3 (q8_2 for b) of 255 to q5_16 of 31 (q6_16 of 63): times 2^13 31 / 255 as
-         * 254948 / 2^8, 2^13 63 / 255 as 518120 / 2^8 and 2^14 31 / 255 as 509896 / 2^8, each
-         * within 2^-17 of an output step; the products stay under 2^31 */
-        const uint32_t rgb = f->vc_rgb[i];
-        a[0] = (int32_t)(((rgb & 0x7FFu) * 254948u + 128u) >> 8);
-        a[1] = (int32_t)(((rgb >> 11 & 0x7FFu) * 518120u + 128u) >> 8);
-        a[2] = (int32_t)(((rgb >> 22) * 509896u + 128u) >> 8);
-    } else if (f->s->shading == SHADE_GOURAUD) {
-        const uint32_t rgb = f->vc_rgb[i];
-        a[0] = (int32_t)vc_rgb_r_q16(rgb), a[1] = (int32_t)vc_rgb_g_q16(rgb), a[2] = (int32_t)vc_rgb_b_q16(rgb);
-    } else if (f->s->shading == SHADE_PHONG) {
-        const shade_vec3_q14 n = f->vc_n[i];
-        a[0] = (int32_t)n.x * 65536, a[1] = (int32_t)n.y * 65536, a[2] = (int32_t)n.z * 65536;
-        /* The eye position is recomputed rather than cached: only point lights and a local
-         * viewer need it, and the cache stays 12 bytes a vertex (frame.h). */
-        if (o->light.has_point) {
-            int64_t e[3];
-            shade__eye_point(o, shade__mesh_point(m, v), e);
-            for (int k = 0; k < 3; k++)
-                a[3 + k] = (int32_t)e[k];
-        } else {
-            a[3] = a[4] = a[5] = 0;
-        }
-    }
-}
-
 /* Assembles polygon p of object oi into screen vertices, with their attributes when
  * with_attrs (the polygon pass needs only positions). Returns BUILD_DRAW with *n set, or why
  * it is not drawn. *clipped says whether it went through the clipper. */

@@ -315,6 +315,42 @@ void shade__eye_point(const objstate *o, shade_vec3 p, int64_t e[3]);
 void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z);
 shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n);
 
+/* Attributes of mesh vertex v of object o, in the formats set-up takes; inline, as
+ * activation takes it three times a triangle. */
+static inline void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
+{
+    const uint32_t i = o->first_vertex + v;
+    if (f->s->shading == SHADE_FLAT)
+        return; /* a flat polygon's colour comes from its face (setup.c) */
+    if (f->s->shading == SHADE_GOURAUD ? f->vc_rgb[i] == VC_UNLIT_RGB : f->vc_n[i].x == VC_UNLIT_N)
+        shade__vertex_shade(f, o, m, v); /* its first use this frame */
+    if (f->s->shading == SHADE_GOURAUD && f->format == SHADE_RGB565) {
+        /* q8_3 (q8_2 for b) of 255 to q5_16 of 31 (q6_16 of 63): times 2^13 31 / 255 as
+         * 254948 / 2^8, 2^13 63 / 255 as 518120 / 2^8 and 2^14 31 / 255 as 509896 / 2^8, each
+         * within 2^-17 of an output step; the products stay under 2^31 */
+        const uint32_t rgb = f->vc_rgb[i];
+        a[0] = (int32_t)(((rgb & 0x7FFu) * 254948u + 128u) >> 8);
+        a[1] = (int32_t)(((rgb >> 11 & 0x7FFu) * 518120u + 128u) >> 8);
+        a[2] = (int32_t)(((rgb >> 22) * 509896u + 128u) >> 8);
+    } else if (f->s->shading == SHADE_GOURAUD) {
+        const uint32_t rgb = f->vc_rgb[i];
+        a[0] = (int32_t)vc_rgb_r_q16(rgb), a[1] = (int32_t)vc_rgb_g_q16(rgb), a[2] = (int32_t)vc_rgb_b_q16(rgb);
+    } else if (f->s->shading == SHADE_PHONG) {
+        const shade_vec3_q14 n = f->vc_n[i];
+        a[0] = (int32_t)n.x * 65536, a[1] = (int32_t)n.y * 65536, a[2] = (int32_t)n.z * 65536;
+        /* The eye position is recomputed rather than cached: only point lights and a local
+         * viewer need it, and the cache stays 12 bytes a vertex (frame.h). */
+        if (o->light.has_point) {
+            int64_t e[3];
+            shade__eye_point(o, shade__mesh_point(m, v), e);
+            for (int k = 0; k < 3; k++)
+                a[3 + k] = (int32_t)e[k];
+        } else {
+            a[3] = a[4] = a[5] = 0;
+        }
+    }
+}
+
 /* clip.c */
 enum { BUILD_DRAW, BUILD_CULLED, BUILD_SKIPPED, BUILD_GENERAL };
 
@@ -344,7 +380,6 @@ static inline int shade__build_triangle(const frame *f, const vcache *vc, const 
 }
 unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int32_t (*attrs)[MAX_ATTRS],
                              unsigned n, uint8_t planes, unsigned nattr, pvert *out);
-void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a);
 int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert *pv, unsigned *n,
                          int *clipped);
 
