@@ -121,8 +121,10 @@ void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_b
 
 void shade__layout_pool(frame *f, const shade_work_dims *d)
 {
-    f->pool = f->list + shade__list_bytes(d);
-    const size_t room = f->pool <= f->work_end ? (size_t)(f->work_end - f->pool) : 0u;
+    /* by sizes, so that no pointer is formed past the work area's end */
+    const size_t avail = (size_t)(f->work_end - f->list), list = shade__list_bytes(d);
+    const size_t room = list < avail ? avail - list : 0u;
+    f->pool = list < avail ? f->list + list : f->work_end;
     const size_t cap = room / f->rec_stride;
     f->rec_capacity = cap > NIL - 1u ? NIL - 1u : (uint32_t)cap;
 }
