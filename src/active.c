@@ -52,13 +52,10 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     unsigned n = 3;
     int clipped;
     const shade_mesh *m = f->s->objects[oi].mesh;
-    if (!m->poly_start && m->poly_size == 3 &&
-        shade__build_triangle(f, f->vc + f->obj[oi].first_vertex, m->indices + 3 * p, 0, pv) == BUILD_DRAW) {
-        for (unsigned k = 0; k < 3; k++) /* the short way (frame.h): it was drawn, so no culling */
-            shade__vertex_attrs(f, &f->obj[oi], m, m->indices[3 * p + k], pv[k].a);
-    } else if (shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW) {
+    /* the short way (frame.h) for a triangle mesh's triangle: it was drawn, so no culling */
+    if (!(shade__triangle_mesh(m) && shade__assemble_triangle(f, &f->obj[oi], m, m->indices + 3 * p, 0, 1, pv) == BUILD_DRAW) &&
+        shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW)
         return; /* cannot happen: the polygon pass filed only drawable polygons */
-    }
     const uint16_t i = take_rec(f);
     rec_head *h = rec_at(f, i);
     h->object = oi;

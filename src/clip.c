@@ -94,10 +94,7 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
     const vcache *vc = f->vc + o->first_vertex;
     *clipped = 0;
     if (count == 3) { /* the common case, without the loops */
-        const int r = shade__build_triangle(f, vc, idx, !(f->s->flags & SHADE_NO_CULL), pv);
-        if (r == BUILD_DRAW && with_attrs)
-            for (unsigned k = 0; k < 3; k++)
-                shade__vertex_attrs(f, o, m, idx[k], pv[k].a);
+        const int r = shade__assemble_triangle(f, o, m, idx, !(f->s->flags & SHADE_NO_CULL), with_attrs, pv);
         *n = 3;
         if (r != BUILD_GENERAL)
             return r;

@@ -72,15 +72,18 @@ typedef struct vcache {
  * q8_8, for a rounding of 1/16 of a level (1/8 for blue, which the eye and luma weigh least),
  * below the output's own rounding to whole levels: the tests' 1/255 holds as before. An r of
  * 2047 never occurs, so all ones (VC_UNLIT_RGB) is no colour. */
-static inline uint32_t vc_rgb_pack(uint32_t r_q3, uint32_t g_q3, uint32_t b_q2)
+static inline uint32_t vc_rgb_from_q16(uint32_t r_q16, uint32_t g_q16, uint32_t b_q16) /* q8_16, rounded */
 {
-    return r_q3 | g_q3 << 11 | b_q2 << 22;
+    return (r_q16 + 4096u) >> 13 | ((g_q16 + 4096u) >> 13) << 11 | ((b_q16 + 8192u) >> 14) << 22;
 }
 
-/* The channels in q8_16. */
-static inline uint32_t vc_rgb_r_q16(uint32_t rgb) { return (rgb & 0x7FFu) << 13; }
-static inline uint32_t vc_rgb_g_q16(uint32_t rgb) { return (rgb >> 11 & 0x7FFu) << 13; }
-static inline uint32_t vc_rgb_b_q16(uint32_t rgb) { return rgb >> 22 << 14; }
+/* Its fields (r and g q8_3, b q8_2), and the channels in q8_16. */
+static inline uint32_t vc_rgb_r_q3(uint32_t rgb) { return rgb & 0x7FFu; }
+static inline uint32_t vc_rgb_g_q3(uint32_t rgb) { return rgb >> 11 & 0x7FFu; }
+static inline uint32_t vc_rgb_b_q2(uint32_t rgb) { return rgb >> 22; }
+static inline uint32_t vc_rgb_r_q16(uint32_t rgb) { return vc_rgb_r_q3(rgb) << 13; }
+static inline uint32_t vc_rgb_g_q16(uint32_t rgb) { return vc_rgb_g_q3(rgb) << 13; }
+static inline uint32_t vc_rgb_b_q16(uint32_t rgb) { return vc_rgb_b_q2(rgb) << 14; }
 
 /* What the illumination model's fast path (illum.h) reads, in the form it reads it: copied
  * into locals once per row for the pixel loops (through the row's byte and depth stores the
@@ -203,7 +206,7 @@ typedef struct frame {
     shade_recip r_tan_x, r_tan_y;       /* 1 / tan_half_x and 1 / tan_half_y (recip.h) */
     objstate *obj;
     vcache *vc;
-    uint32_t *vc_rgb;      /* Gouraud: per vertex, vc_rgb_pack or VC_UNLIT_RGB */
+    uint32_t *vc_rgb;      /* Gouraud: per vertex, vc_rgb_from_q16 or VC_UNLIT_RGB */
     shade_vec3_q14 *vc_n;  /* Phong: per vertex, the eye-space unit normal or VC_UNLIT_N in x */
     uint32_t *bucket_start;/* h + 1: the polygon pass's count of drawn polygons per top row,
                               then the drawn list's first entry of each row (and its end) */
@@ -329,9 +332,9 @@ static inline void shade__vertex_attrs(frame *f, const objstate *o, const shade_
          * 254948 / 2^8, 2^13 63 / 255 as 518120 / 2^8 and 2^14 31 / 255 as 509896 / 2^8, each
          * within 2^-17 of an output step; the products stay under 2^31 */
         const uint32_t rgb = f->vc_rgb[i];
-        a[0] = (int32_t)(((rgb & 0x7FFu) * 254948u + 128u) >> 8);
-        a[1] = (int32_t)(((rgb >> 11 & 0x7FFu) * 518120u + 128u) >> 8);
-        a[2] = (int32_t)(((rgb >> 22) * 509896u + 128u) >> 8);
+        a[0] = (int32_t)((vc_rgb_r_q3(rgb) * 254948u + 128u) >> 8);
+        a[1] = (int32_t)((vc_rgb_g_q3(rgb) * 518120u + 128u) >> 8);
+        a[2] = (int32_t)((vc_rgb_b_q2(rgb) * 509896u + 128u) >> 8);
     } else if (f->s->shading == SHADE_GOURAUD) {
         const uint32_t rgb = f->vc_rgb[i];
         a[0] = (int32_t)vc_rgb_r_q16(rgb), a[1] = (int32_t)vc_rgb_g_q16(rgb), a[2] = (int32_t)vc_rgb_b_q16(rgb);
@@ -378,6 +381,24 @@ static inline int shade__build_triangle(const frame *f, const vcache *vc, const 
     pv[2].x_q4 = cx + c2->x, pv[2].y_q4 = cy + c2->y, pv[2].z = (uint32_t)c2->z << 16;
     return BUILD_DRAW;
 }
+/* The short way for a triangle and, when it is drawn and with_attrs, its vertices' attributes:
+ * what build_polygon takes first for three indices, and activation straight away. */
+static inline int shade__assemble_triangle(frame *f, const objstate *o, const shade_mesh *m, const uint16_t *idx,
+                                           int cull, int with_attrs, pvert *pv)
+{
+    const int r = shade__build_triangle(f, f->vc + o->first_vertex, idx, cull, pv);
+    if (r == BUILD_DRAW && with_attrs)
+        for (unsigned k = 0; k < 3; k++)
+            shade__vertex_attrs(f, o, m, idx[k], pv[k].a);
+    return r;
+}
+
+/* A mesh all of triangles, its indices three a polygon. */
+static inline int shade__triangle_mesh(const shade_mesh *m)
+{
+    return !m->poly_start && m->poly_size == 3;
+}
+
 unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int32_t (*attrs)[MAX_ATTRS],
                              unsigned n, uint8_t planes, unsigned nattr, pvert *out);
 int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert *pv, unsigned *n,

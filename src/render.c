@@ -83,7 +83,7 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
     for (uint8_t i = 0; i < f->s->object_count; i++) {
         const shade_mesh *m = f->s->objects[i].mesh;
         const vcache *vc = f->vc + f->obj[i].first_vertex;
-        const int triangles = !m->poly_start && m->poly_size == 3;
+        const int triangles = shade__triangle_mesh(m);
         for (uint32_t p = 0; p < m->polygon_count; p++) {
             pvert pv[CLIP_VERTS];
             unsigned n = 3;

@@ -203,9 +203,7 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
     } else if (o->phong_fast) { /* directional lights, viewer at infinity: the fast model */
         uint32_t rgb[3];        /* q8_16 with half a step added */
         phong_fast(&o->fl, o->fl.count, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
-        /* to q8_3, q8_3 and q8_2, rounded (frame.h) */
-        f->vc_rgb[i] = vc_rgb_pack((rgb[0] - 32768u + 4096u) >> 13, (rgb[1] - 32768u + 4096u) >> 13,
-                                   (rgb[2] - 32768u + 8192u) >> 14);
+        f->vc_rgb[i] = vc_rgb_from_q16(rgb[0] - 32768u, rgb[1] - 32768u, rgb[2] - 32768u); /* less the half step */
     } else {
         int64_t e[3];
         shade__eye_point(o, shade__mesh_point(m, v), e);
@@ -213,8 +211,7 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
         const shade_vec3 n16 = {4 * n.x, 4 * n.y, 4 * n.z};
         int32_t rgb[3];
         shade_illuminate(&o->light, n16, p, rgb);
-        f->vc_rgb[i] = vc_rgb_pack((uint32_t)(rgb[0] + 4096) >> 13, (uint32_t)(rgb[1] + 4096) >> 13,
-                                   (uint32_t)(rgb[2] + 8192) >> 14);
+        f->vc_rgb[i] = vc_rgb_from_q16((uint32_t)rgb[0], (uint32_t)rgb[1], (uint32_t)rgb[2]);
     }
 }
 
