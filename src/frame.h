@@ -158,17 +158,19 @@ typedef struct rec_head {
 
 /* A triangle. Its intensities (and depth, normals) over the screen are the plane through its
  * three vertices, which is what the textbook's interpolation down the edges and along the
- * scanline gives; the plane is stepped at the span's first pixel centre by constant
- * increments: per row by dy, and by dx for each pixel the first pixel moves, per pixel by dx.
- * attr[] holds nattr values at the first pixel, then their dx, then their dy. */
+ * scanline gives. The values stand at the left edge's first pixel of the current row and step
+ * by constant increments, TinyGL's way: per pixel by dx; per row by dy plus dx times the left
+ * edge's move, which is its floor step or one pixel more (the pdda's carry), so a row adds one
+ * of two increments and multiplies nothing. attr[] holds nattr values, then their dx, then
+ * their row increments for the floor step (dy + dx step); the depth plane likewise. All of it
+ * wraps modulo 2^32, so the values are exactly the plane's at every pixel inside. */
 typedef struct tri_rec {
     rec_head h;
     pdda left, right;
-    int32_t first;         /* the first pixel of the row the values stand at */
-    int16_t y_switch;      /* from this row the short side is the edge v1 -> v2 */
+    int16_t y_switch;      /* from this row the short side is the edge v1 -> v2 (-1: none) */
     uint8_t short_left;    /* the short side (v0 -> v1 -> v2) is the left edge */
     int32_t x1, y1, x2, y2;/* v1 and v2, for the switch (q28_4) */
-    uint32_t z, dzdx, dzdy;/* depth plane, q16_16 of z16 */
+    uint32_t z, dzdx, dz_row; /* depth plane, q16_16 of z16: at the first pixel, per pixel, per row */
     int32_t attr[];
 } tri_rec;
 
@@ -280,9 +282,25 @@ void shade__face_normal_raw(const shade_mesh *m, uint32_t polygon, int64_t n[3])
  * root (to a unit in the last place); 0 for a zero vector */
 int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out);
 
+/* The values a mode interpolates: none (flat), r g b (Gouraud), a normal and an eye position
+ * (Phong). */
+static inline unsigned shade__attrs_for(shade_shading m)
+{
+    return m == SHADE_GOURAUD ? 3u : m == SHADE_PHONG ? 6u : 0u;
+}
+
+/* One size for all three kinds of record, so that one free list serves them; inline, so that
+ * the row walker, specialised per mode, steps through the pool by a constant. */
+static inline size_t shade__rec_stride(shade_shading m)
+{
+    const size_t n = shade__attrs_for(m);
+    const size_t tri = sizeof(tri_rec) + 3 * sizeof(int32_t) * n;
+    const size_t edge = sizeof(nedge_rec) + 2 * sizeof(int32_t) * n;
+    const size_t big = tri > edge ? tri : edge;
+    return ((big > sizeof(ngon_rec) ? big : sizeof(ngon_rec)) + 7u) & ~(size_t)7u;
+}
+
 /* work.c */
-unsigned shade__attrs_for(shade_shading m);
-size_t shade__rec_stride(shade_shading m);
 size_t shade__fixed_bytes(const shade_work_dims *d);
 size_t shade__list_bytes(const shade_work_dims *d);
 size_t shade__pool_bytes(const shade_work_dims *d);
@@ -510,6 +528,7 @@ uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p);
 void shade__dda_init(dda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);
 void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);
 void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row);
+void shade__tri_switch(const frame *f, tri_rec *t, int32_t row);
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row);
 
 /* active.c */

@@ -122,30 +122,32 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     t->x1 = v1->x_q4, t->y1 = v1->y_q4, t->x2 = v2->x_q4, t->y2 = v2->y_q4;
     pdda *lng = t->short_left ? &t->right : &t->left, *shrt = t->short_left ? &t->left : &t->right;
     shade__pdda_init(lng, v0->x_q4, v0->y_q4, v2->x_q4, v2->y_q4, row);
-    if (row < t->y_switch)
+    if (row < t->y_switch) {
         shade__pdda_init(shrt, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, row);
-    else
+    } else {
         shade__pdda_init(shrt, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, row);
+        t->y_switch = -1; /* already past it */
+    }
 
     /* The planes at the first pixel centre of this row. Offsets from v0 are below 2^19, the
      * gradients of anything on screen far below 2^40, so the products fit in 64 bits; values
      * and steps wrap modulo 2^32 like the stepping itself, which is exact for every value
      * that lies on the screen inside the triangle. */
-    t->first = t->left.p;
-    const int32_t ox = 16 * t->first + 8 - v0->x_q4, oy = 16 * row + 8 - v0->y_q4;
+    const int32_t ox = 16 * t->left.p + 8 - v0->x_q4, oy = 16 * row + 8 - v0->y_q4;
+    const uint32_t step = (uint32_t)t->left.step;
     int64_t gx, gy;
     uint8_t cut = 0;
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
     const int neg = den < 0;
     plane(v0->z, v1->z, v2->z, dx, dy, rd, neg, &gx, &gy, &cut);
     t->dzdx = (uint32_t)gx;
-    t->dzdy = (uint32_t)gy;
+    t->dz_row = (uint32_t)gy + (uint32_t)gx * step;
     t->z = (uint32_t)((int64_t)v0->z + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
     const unsigned na = f->nattr;
     for (unsigned k = 0; k < na; k++) {
         plane(v0->a[k], v1->a[k], v2->a[k], dx, dy, rd, neg, &gx, &gy, &cut);
         t->attr[na + k] = (int32_t)(uint32_t)gx;
-        t->attr[2 * na + k] = (int32_t)(uint32_t)gy;
+        t->attr[2 * na + k] = (int32_t)((uint32_t)gy + (uint32_t)gx * step);
         t->attr[k] = (int32_t)(uint32_t)((int64_t)v0->a[k] + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
     }
     t->h.clamp = cut;
@@ -156,6 +158,28 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
             t->h.clamp |= (uint32_t)(pv[0].a[c] - CLAMP_MARGIN) > span || (uint32_t)(pv[1].a[c] - CLAMP_MARGIN) > span ||
                           (uint32_t)(pv[2].a[c] - CLAMP_MARGIN) > span;
         }
+}
+
+/* Row `row` reached the middle vertex: the short side goes on along v1 -> v2. When that side
+ * is the left edge, the values move with its new first pixel and its new step gives new row
+ * increments (the same plane: nothing but the pixel changes). */
+void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
+{
+    if (!t->short_left) {
+        shade__pdda_init(&t->right, t->x1, t->y1, t->x2, t->y2, row);
+        return;
+    }
+    const int32_t p_old = t->left.p, step_old = t->left.step;
+    shade__pdda_init(&t->left, t->x1, t->y1, t->x2, t->y2, row);
+    const uint32_t moved = (uint32_t)(t->left.p - p_old), restep = (uint32_t)(t->left.step - step_old);
+    const unsigned na = f->nattr;
+    uint32_t *a = (uint32_t *)t->attr;
+    t->z += t->dzdx * moved;
+    t->dz_row += t->dzdx * restep;
+    for (unsigned k = 0; k < na; k++) {
+        a[k] += a[na + k] * moved;
+        a[2 * na + k] += a[na + k] * restep;
+    }
 }
 
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row)

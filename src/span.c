@@ -216,7 +216,7 @@ static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
 /* One span of the scene's mode in format fmt: a[] and da[] hold the mode's values. A span
  * outside the hull of what this row has drawn so far takes its mode's untested loop. */
 ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n, uint32_t z, uint32_t dz,
-                        uint32_t *a, const uint32_t *da, shade_shading mode, shade_format fmt, unsigned bpp)
+                        const uint32_t *a, const uint32_t *da, shade_shading mode, shade_format fmt, unsigned bpp)
 {
     uint8_t *px = f->row + (size_t)x * bpp;
     uint32_t *zr = f->zrow + x;
@@ -230,13 +230,13 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
         fresh = fresh_row ? flat_loop(px, zr, n, z, dz, h->flat_rgb, fmt, bpp, 0)
                           : flat_loop(px, zr, n, z, dz, h->flat_rgb, fmt, bpp, 1);
     } else if (mode == SHADE_GOURAUD) {
-        uint32_t d[3];
-        if (h->clamp) {
+        uint32_t c[3], d[3];
+        if (h->clamp) { /* on copies: a may be the record's own values */
             for (unsigned k = 0; k < 3; k++) {
-                d[k] = da[k];
-                keep_in_range(&a[k], &d[k], n, f->chan_max[k]);
+                c[k] = a[k], d[k] = da[k];
+                keep_in_range(&c[k], &d[k], n, f->chan_max[k]);
             }
-            da = d;
+            a = c, da = d;
         }
         fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 0)
                           : gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 1);
@@ -248,40 +248,43 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
 
 /* ---- triangles -------------------------------------------------------------------------- */
 
-/* One row of a triangle with na attributes: the span between its edges, then a step down. */
+/* One row of a triangle with na attributes: the span between its edges from the values where
+ * they stand (read straight from the record, so that nothing is held across the pixel loop),
+ * then the step down. */
 ALWAYS_INLINE void tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
                            shade_format fmt, unsigned bpp)
 {
     if (y == t->y_switch) /* past the middle vertex: the short side goes on along v1 -> v2 */
-        shade__pdda_init(t->short_left ? &t->left : &t->right, t->x1, t->y1, t->x2, t->y2, y);
+        shade__tri_switch(f, t, y);
     const int32_t first = t->left.p, end = t->right.p;
-    /* the planes move with the first pixel: dx for each pixel it moved */
-    const uint32_t moved = (uint32_t)(first - t->first);
-    uint32_t *a = (uint32_t *)t->attr;
-    const uint32_t *gx = a + na, *gy = a + 2 * na;
-    uint32_t v[MAX_ATTRS];
-    const uint32_t z = t->z + t->dzdx * moved;
-    UNROLL for (unsigned k = 0; k < na; k++)
-        v[k] = a[k] + gx[k] * moved;
-    t->first = first;
-    t->z = z + t->dzdy;
-    UNROLL for (unsigned k = 0; k < na; k++)
-        a[k] = v[k] + gy[k];
     const int32_t x1 = end > f->w ? f->w : end;
-    if (first < x1) {
-        uint32_t zs = z;
-        int32_t x0 = first;
-        if (first < 0) { /* cut off at the frame's left: move the values to pixel 0 */
-            const uint32_t in = (uint32_t)-first;
-            UNROLL for (unsigned k = 0; k < na; k++)
-                v[k] += gx[k] * in;
-            zs += t->dzdx * in;
-            x0 = 0;
-        }
-        if (x0 < x1)
-            fill(f, acc, lc, &t->h, x0, x1 - x0, zs, t->dzdx, v, gx, mode, fmt, bpp);
+    uint32_t *a = (uint32_t *)t->attr;
+    const uint32_t *gx = a + na;
+    if (first >= 0 && first < x1) {
+        fill(f, acc, lc, &t->h, first, x1 - first, t->z, t->dzdx, a, gx, mode, fmt, bpp);
+    } else if (first < x1 && x1 > 0) { /* cut off at the frame's left: the values at pixel 0 */
+        const uint32_t in = (uint32_t)-first;
+        uint32_t v[MAX_ATTRS];
+        UNROLL for (unsigned k = 0; k < na; k++)
+            v[k] = a[k] + gx[k] * in;
+        fill(f, acc, lc, &t->h, 0, x1, t->z + t->dzdx * in, t->dzdx, v, gx, mode, fmt, bpp);
     }
-    pdda_step(&t->left);
+    /* down a row: the left edge moves by its floor step, or one pixel more, the values with it */
+    pdda *l = &t->left;
+    const uint32_t *inc = a + 2 * na;
+    l->p += l->step;
+    l->e += l->estep;
+    if (l->e >= l->den) {
+        l->e -= l->den;
+        l->p++;
+        t->z += t->dz_row + t->dzdx;
+        UNROLL for (unsigned k = 0; k < na; k++)
+            a[k] += inc[k] + gx[k];
+    } else {
+        t->z += t->dz_row;
+        UNROLL for (unsigned k = 0; k < na; k++)
+            a[k] += inc[k];
+    }
     pdda_step(&t->right);
 }
 

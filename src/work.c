@@ -13,21 +13,6 @@
 
 static size_t align8(size_t n) { return (n + 7u) & ~(size_t)7u; }
 
-unsigned shade__attrs_for(shade_shading m)
-{
-    return m == SHADE_GOURAUD ? 3u : m == SHADE_PHONG ? 6u : 0u;
-}
-
-/* One size for all three kinds of record, so that one free list serves them. */
-size_t shade__rec_stride(shade_shading m)
-{
-    const size_t n = shade__attrs_for(m);
-    const size_t tri = sizeof(tri_rec) + 3 * sizeof(int32_t) * n;
-    const size_t edge = sizeof(nedge_rec) + 2 * sizeof(int32_t) * n;
-    const size_t big = tri > edge ? tri : edge;
-    return align8(big > sizeof(ngon_rec) ? big : sizeof(ngon_rec));
-}
-
 static int wide_links(uint32_t polygons) { return polygons >= 0xFFFFu; }
 
 /* The vertex cache's second array, per vertex (frame.h). */

@@ -143,8 +143,8 @@ static void test_triangle_setup(void **state)
             xl = x < xl ? x : xl;
         }
         assert_true(isfinite(xl));
-        assert_int_equal(t->first, (int32_t)ceil((xl - 8) / 16));
-        const double cx = 16.0 * t->first + 8;
+        assert_int_equal(t->left.p, (int32_t)ceil((xl - 8) / 16));
+        const double cx = 16.0 * t->left.p + 8;
         for (int a = 0; a < 3; a++) {
             const double want = plane_at(v, a, cx, yc);
             /* values wrap like the stepping; the plane at an off-triangle centre may be out of range */
@@ -157,7 +157,10 @@ static void test_triangle_setup(void **state)
              * within a unit and 2^-29 of themselves */
             if (fabs(gx) < 1e9 && fabs(gy) < 1e9) {
                 assert_true(fabs((int32_t)t->attr[3 + a] - gx) <= 1.5 + fabs(gx) * 0x1p-29);
-                assert_true(fabs((int32_t)t->attr[6 + a] - gy) <= 1.5 + fabs(gy) * 0x1p-29);
+                /* per row: dy, and dx for each pixel of the left edge's floor step */
+                const double inc = gy + gx * t->left.step;
+                if (fabs(inc) < 1e9)
+                    assert_true(fabs((int32_t)t->attr[6 + a] - inc) <= 1.5 * (1 + fabs((double)t->left.step)) + fabs(inc) * 0x1p-28);
             }
         }
     }
