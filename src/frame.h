@@ -33,6 +33,9 @@
 #define CLIP_VERTS (SHADE_MAX_POLY_VERTS + 5) /* each of five planes adds at most one vertex */
 #define NIL 0xFFFFu
 #define INTENSITY_MAX (255 * SHADE_ONE_Q16)
+/* Gouraud's values in the raster carry half an output step from set-up on, so that a pixel's
+ * >> 16 rounds and no span adds it again. */
+#define HALF_STEP 32768u
 
 /* Cached screen coordinates are int16 offsets from the centre in q12_4, so a vertex the cache
  * holds must project within 2047 pixels of it: the cache band (GUARD_Q4). One outside it, or

@@ -153,6 +153,7 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     t->h.clamp = cut;
     if (f->s->shading == SHADE_GOURAUD)
         for (unsigned c = 0; c < 3; c++) {
+            t->attr[c] = (int32_t)((uint32_t)t->attr[c] + HALF_STEP);
             /* outside [CLAMP_MARGIN, max - CLAMP_MARGIN], one unsigned compare each */
             const uint32_t span = (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
             t->h.clamp |= (uint32_t)(pv[0].a[c] - CLAMP_MARGIN) > span || (uint32_t)(pv[1].a[c] - CLAMP_MARGIN) > span ||

@@ -84,8 +84,7 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
                                     uint32_t g, uint32_t b, uint32_t dr, uint32_t dg, uint32_t db,
                                     shade_format fmt, unsigned bpp, int tested)
 {
-    uint32_t fresh = 0;
-    r += 32768u, g += 32768u, b += 32768u; /* half an output step, so that >> 16 rounds */
+    uint32_t fresh = 0; /* r, g, b carry half a step (frame.h, HALF_STEP) */
     for (int32_t i = 0; i < n; i++) {
         const uint32_t old = zr[i];
         if (!tested || z > old) {
@@ -233,8 +232,9 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
         uint32_t c[3], d[3];
         if (h->clamp) { /* on copies: a may be the record's own values */
             for (unsigned k = 0; k < 3; k++) {
-                c[k] = a[k], d[k] = da[k];
+                c[k] = a[k] - HALF_STEP, d[k] = da[k];
                 keep_in_range(&c[k], &d[k], n, f->chan_max[k]);
+                c[k] += HALF_STEP;
             }
             a = c, da = d;
         }
@@ -327,6 +327,9 @@ ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, cons
             a[k] = (uint32_t)(l->attr[k] + shade_asr64(((int64_t)r->attr[k] - l->attr[k]) * t_q16, 16));
         }
     }
+    if (mode == SHADE_GOURAUD) /* what the span loop takes (frame.h) */
+        UNROLL for (unsigned k = 0; k < na; k++)
+            a[k] += HALF_STEP;
     light_cache lc;
     lc.object = -1;
     switch (f->format) { /* n-gons are the rarer path: the format is looked up per span */

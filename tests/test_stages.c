@@ -148,7 +148,7 @@ static void test_triangle_setup(void **state)
         for (int a = 0; a < 3; a++) {
             const double want = plane_at(v, a, cx, yc);
             /* values wrap like the stepping; the plane at an off-triangle centre may be out of range */
-            const double got = (double)(int32_t)t->attr[a];
+            const double got = (double)(int32_t)((uint32_t)t->attr[a] - HALF_STEP); /* Gouraud's half step */
             if (want > INT32_MIN && want < INT32_MAX)
                 worst = fmax(worst, fabs(got - want) / 65536.0);
             const double gx = plane_at(v, a, 16, 0) - plane_at(v, a, 0, 0);
