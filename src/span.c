@@ -64,14 +64,20 @@ ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t 
 {
     uint8_t c[3];
     shade_pack_pixel(c, fmt, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
+    uint16_t c16; /* an RGB565 pixel's two bytes, one halfword store */
+    memcpy(&c16, c, 2);
     uint32_t fresh = 0;
-    for (int32_t i = 0; i < n; i++, z += dz) {
+    px += (size_t)n * bpp, zr += n; /* counted up to 0, as gouraud_loop is */
+    for (intptr_t i = -(intptr_t)n; i < 0; i++, z += dz) {
         const uint32_t old = zr[i];
         if (!tested || z > old) {
             fresh += tested ? old == 0 : 1;
             zr[i] = z;
-            for (unsigned k = 0; k < bpp; k++)
-                px[(unsigned)i * bpp + k] = c[k];
+            if (fmt == SHADE_RGB565)
+                ROW_STORE16(px + 2 * i, c16);
+            else
+                for (unsigned k = 0; k < bpp; k++)
+                    px[i * (intptr_t)bpp + (intptr_t)k] = c[k];
         }
     }
     return fresh;
@@ -85,15 +91,18 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
                                     shade_format fmt, unsigned bpp, int tested)
 {
     uint32_t fresh = 0; /* r, g, b carry half a step (frame.h, HALF_STEP) */
-    for (int32_t i = 0; i < n; i++) {
+    /* counted up from -n to 0 against the span's ends: one index for both rows and no compare
+     * (an instruction a pixel less on x86) */
+    px += (size_t)n * bpp, zr += n;
+    for (intptr_t i = -(intptr_t)n; i < 0; i++) {
         const uint32_t old = zr[i];
         if (!tested || z > old) {
             fresh += tested ? old == 0 : 1;
             zr[i] = z;
             if (fmt == SHADE_RGB565)
-                put_565(px + 2 * (unsigned)i, r, g, b);
+                put_565(px + 2 * i, r, g, b);
             else
-                put_pixel(px + (unsigned)i * bpp, fmt, r, g, b);
+                put_pixel(px + i * (intptr_t)bpp, fmt, r, g, b);
         }
         z += dz, r += dr, g += dg, b += db;
     }
