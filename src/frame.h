@@ -147,8 +147,15 @@ typedef struct pdda {
     uint32_t den;        /* 16 dy, > 0 */
 } pdda;
 
-/* An active record: a triangle, an n-gon's header, or one edge of an n-gon. */
-enum { REC_TRI = 1, REC_NGON = 2, REC_NEDGE = 3 };
+/* An active record: a triangle, a tiny triangle, an n-gon's header, or one edge of an n-gon. */
+enum { REC_TRI = 1, REC_NGON = 2, REC_NEDGE = 3, REC_TINY = 4 };
+
+/* A triangle is tiny when its bounding box holds at most TINY_CENTRES pixel centres inside
+ * the frame and spans fewer than TINY_EXTENT pixels each way (so that its products stay far
+ * inside 64 bits): most triangles of a big mesh seen small are, and such a triangle covers a
+ * pixel or two. */
+#define TINY_CENTRES 6
+#define TINY_EXTENT 8
 
 typedef struct rec_head {
     uint16_t next;        /* the next record in the active list (or in the n-gon's edge list) */
@@ -176,6 +183,20 @@ typedef struct tri_rec {
     uint32_t z, dzdx, dz_row; /* depth plane, q16_16 of z16: at the first pixel, per pixel, per row */
     int32_t attr[];
 } tri_rec;
+
+/* A tiny triangle, drawn without edges or planes: its covered pixels are found at set-up,
+ * exactly by the raster's own rules (tri_covers), and each is shaded there from the plane's
+ * value at its centre. Its rows then only test depth and store. That costs a pixel's
+ * shading ahead of its row for a triangle's whole set-up and a span a row saved. */
+typedef struct tiny_rec {
+    rec_head h;
+    int16_t top;                  /* the row of dy 0 */
+    uint8_t n, at;                /* its covered pixels, in row order; the next one to draw */
+    uint8_t dy[TINY_CENTRES];     /* each one's row, from top */
+    int16_t x[TINY_CENTRES];
+    uint32_t z[TINY_CENTRES];     /* q16_16 of z16, as the depth row holds it */
+    uint8_t px[TINY_CENTRES][3];  /* the pixel as the row holds it (its first bpp bytes) */
+} tiny_rec;
 
 /* An n-gon (four or more vertices, or any clipped polygon): the textbook's general path. Its
  * edges step their own values down each edge, the row's crossings are sorted and paired by the
@@ -299,7 +320,8 @@ static inline size_t shade__rec_stride(shade_shading m)
     const size_t n = shade__attrs_for(m);
     const size_t tri = sizeof(tri_rec) + 3 * sizeof(int32_t) * n;
     const size_t edge = sizeof(nedge_rec) + 2 * sizeof(int32_t) * n;
-    const size_t big = tri > edge ? tri : edge;
+    size_t big = tri > edge ? tri : edge;
+    big = big > sizeof(tiny_rec) ? big : sizeof(tiny_rec);
     return ((big > sizeof(ngon_rec) ? big : sizeof(ngon_rec)) + 7u) & ~(size_t)7u;
 }
 
@@ -381,7 +403,8 @@ enum { BUILD_DRAW, BUILD_CULLED, BUILD_SKIPPED, BUILD_GENERAL };
 /* The common case of assembly, inline where the polygon pass and build_polygon take it: a
  * triangle whose vertices all lie in the cache band (idx: its three indices into the object's
  * cache vc). Its screen vertices (positions only) into pv and BUILD_DRAW, or BUILD_SKIPPED
- * (no area, or wholly left or right of the frame), BUILD_CULLED (a back face, when cull), or
+ * (no area, or a front face wholly left or right of the frame), BUILD_CULLED (a back face,
+ * when cull, wherever it lies), or
  * BUILD_GENERAL: a vertex lies outside, so it goes the general way (build_polygon). */
 static inline int shade__build_triangle(const frame *f, const vcache *vc, const uint16_t *idx, int cull, pvert *pv)
 {
@@ -391,12 +414,14 @@ static inline int shade__build_triangle(const frame *f, const vcache *vc, const 
     const int32_t cx = 8 * f->w, cy = 8 * f->h;
     /* twice the signed area (y runs down, so front faces come out negative) */
     const int64_t area2 = recip_smul(c1->x - c0->x, c2->y - c0->y) - recip_smul(c2->x - c0->x, c1->y - c0->y);
+    if (area2 == 0)
+        return BUILD_SKIPPED;
+    if (area2 > 0 && cull) /* half of a closed mesh: tested before anything else is read */
+        return BUILD_CULLED;
     const int32_t minx = c0->x < c1->x ? (c0->x < c2->x ? c0->x : c2->x) : (c1->x < c2->x ? c1->x : c2->x);
     const int32_t maxx = c0->x > c1->x ? (c0->x > c2->x ? c0->x : c2->x) : (c1->x > c2->x ? c1->x : c2->x);
-    if (area2 == 0 || maxx + cx <= 8 || minx + cx > 16 * f->w - 8)
+    if (maxx + cx <= 8 || minx + cx > 16 * f->w - 8)
         return BUILD_SKIPPED;
-    if (area2 > 0 && cull)
-        return BUILD_CULLED;
     pv[0].x_q4 = cx + c0->x, pv[0].y_q4 = cy + c0->y, pv[0].z = (uint32_t)c0->z << 16;
     pv[1].x_q4 = cx + c1->x, pv[1].y_q4 = cy + c1->y, pv[1].z = (uint32_t)c1->z << 16;
     pv[2].x_q4 = cx + c2->x, pv[2].y_q4 = cy + c2->y, pv[2].z = (uint32_t)c2->z << 16;
@@ -454,7 +479,6 @@ static inline int tri_covers(const pvert *v0, const pvert *v1, const pvert *v2, 
  * frame) are at most TINY_CENTRES covers any of them: most drawn triangles of a big mesh seen
  * small are that small, and a good share of them covers none (between the pixel centres), so
  * the test saves their set-up, their vertices' lighting and their rows. */
-#define TINY_CENTRES 6
 static inline int tri_covers_any(const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1)
 {
     const pvert *v0 = &pv[0], *v1 = &pv[1], *v2 = &pv[2], *tmp;
@@ -532,6 +556,8 @@ void shade__dda_init(dda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int
 void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);
 void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row);
 void shade__tri_switch(const frame *f, tri_rec *t, int32_t row);
+int shade__tiny_centres(const frame *f, const pvert *pv, int32_t *c0, int32_t *c1, int32_t *r0, int32_t *r1);
+void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1);
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row);
 
 /* active.c */
@@ -541,6 +567,7 @@ void shade__retire_rec(frame *f, uint16_t prev, uint16_t i);
 
 /* span.c */
 void shade__draw_row(frame *f, int32_t row);
+void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint8_t out[3]);
 
 /* One step of a DDA down a row. */
 static inline void dda_step(dda *d)

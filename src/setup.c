@@ -183,6 +183,82 @@ void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
     }
 }
 
+/* Whether assembled triangle pv is tiny (frame.h), and if so its candidate centres: columns
+ * c0..c1 and rows r0..r1, within the frame. */
+int shade__tiny_centres(const frame *f, const pvert *pv, int32_t *c0, int32_t *c1, int32_t *r0, int32_t *r1)
+{
+    const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4, y0 = pv[0].y_q4, y1 = pv[1].y_q4, y2 = pv[2].y_q4;
+    const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+    const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+    const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
+    const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
+    if (maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT)
+        return 0;
+    const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1, c = first_row(miny), d = last_row(maxy);
+    *c0 = a < 0 ? 0 : a;
+    *c1 = b > f->w - 1 ? f->w - 1 : b;
+    *r0 = c < 0 ? 0 : c;
+    *r1 = d > f->h - 1 ? f->h - 1 : d;
+    return *c0 <= *c1 && *r0 <= *r1 && (*c1 - *c0 + 1) * (*r1 - *r0 + 1) <= TINY_CENTRES;
+}
+
+/* (px - xa)(yb - ya) - (xb - xa)(py - ya), edge_side (frame.h) in 32 bits: a tiny triangle's
+ * offsets are below 2^8, so the products are below 2^16. */
+static inline int32_t tiny_side(const pvert *a, const pvert *b, int32_t px, int32_t py)
+{
+    return (px - a->x_q4) * (b->y_q4 - a->y_q4) - (b->x_q4 - a->x_q4) * (py - a->y_q4);
+}
+
+/* A tiny triangle's pixels (frame.h, tiny_rec): each candidate centre tested by the raster's
+ * rules (tri_covers' tests, in 32 bits), and each covered one shaded at its centre from its
+ * barycentric weights, l1 = u / den and l2 = w / den for v1 and v2 in q16: two 32-bit
+ * divisions a pixel for all its values (each within 2^-17 of the exact weight, a far smaller
+ * error than the output's). */
+void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1)
+{
+    const pvert *v0 = &pv[0], *v1 = &pv[1], *v2 = &pv[2], *tmp;
+    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
+    if (v2->y_q4 < v1->y_q4) tmp = v1, v1 = v2, v2 = tmp;
+    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
+    const int32_t den = tiny_side(v0, v2, v1->x_q4, v1->y_q4); /* twice the signed area */
+    const int short_left = den < 0;
+    const uint32_t uden = (uint32_t)(den < 0 ? -den : den);
+    const unsigned na = f->nattr;
+    unsigned n = 0;
+    t->top = (int16_t)r0;
+    for (int32_t j = r0; j <= r1; j++) {
+        const int32_t py = 16 * j + 8;
+        if (py < v0->y_q4 || py >= v2->y_q4)
+            continue;
+        const int upper = py < v1->y_q4;
+        for (int32_t i = c0; i <= c1; i++) {
+            const int32_t px = 16 * i + 8;
+            /* tri_covers: the long edge v0 -> v2 and the short side's edge at this row */
+            const int32_t lng = tiny_side(v0, v2, px, py);
+            const int32_t shrt = upper ? tiny_side(v0, v1, px, py) : tiny_side(v1, v2, px, py);
+            if (!(short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0))
+                continue;
+            /* u = lng is v1's weight times den, w = -side(v0, v1) v2's; inside, both take
+             * den's sign */
+            const int32_t u = lng, w = -tiny_side(v0, v1, px, py);
+            const uint32_t l1 = ((uint32_t)(den < 0 ? -u : u) * 65536u + uden / 2) / uden;
+            const uint32_t l2 = ((uint32_t)(den < 0 ? -w : w) * 65536u + uden / 2) / uden;
+            int32_t a[MAX_ATTRS];
+            for (unsigned k = 0; k < na; k++)
+                a[k] = (int32_t)(v0->a[k] + shade_asr64(((int64_t)v1->a[k] - v0->a[k]) * l1 +
+                                                        ((int64_t)v2->a[k] - v0->a[k]) * l2 + 32768, 16));
+            t->z[n] = (uint32_t)((int64_t)v0->z + shade_asr64(((int64_t)v1->z - v0->z) * l1 +
+                                                              ((int64_t)v2->z - v0->z) * l2 + 32768, 16));
+            t->x[n] = (int16_t)i;
+            t->dy[n] = (uint8_t)(j - r0);
+            shade__tiny_shade(f, &t->h, a, t->px[n]);
+            n++;
+        }
+    }
+    t->n = (uint8_t)n;
+    t->at = 0;
+}
+
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row)
 {
     uint16_t head = NIL;

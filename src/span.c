@@ -167,6 +167,23 @@ typedef struct light_cache {
     fast_lights fl;
 } light_cache;
 
+/* One pixel of the general model: the normal n (q2_30) to q16_16, unit length by the
+ * reciprocal root of |n|^2, and lit at eye point p (q16_16). */
+ALWAYS_INLINE void phong_pixel(uint8_t *px, shade_format fmt, const objstate *o, uint32_t ax, uint32_t ay, uint32_t az,
+                               uint32_t px3, uint32_t py3, uint32_t pz3)
+{
+    const int32_t nx = shade_asr((int32_t)ax + 8192, 14), ny = shade_asr((int32_t)ay + 8192, 14),
+                  nz = shade_asr((int32_t)az + 8192, 14);
+    const uint64_t len2 = (uint64_t)((int64_t)nx * nx + (int64_t)ny * ny + (int64_t)nz * nz);
+    const int64_t k = shade_rsqrt_q28((uint32_t)(len2 >> 4)); /* |n| <= 1: fits */
+    const shade_vec3 nn = {(int32_t)shade_round_shift(nx * k, 16), (int32_t)shade_round_shift(ny * k, 16),
+                           (int32_t)shade_round_shift(nz * k, 16)};
+    const shade_vec3 p = {(int32_t)px3, (int32_t)py3, (int32_t)pz3};
+    int32_t rgb[3];
+    shade_illuminate(&o->light, nn, p, rgb);
+    put_pixel(px, fmt, (uint32_t)rgb[0] + 32768u, (uint32_t)rgb[1] + 32768u, (uint32_t)rgb[2] + 32768u);
+}
+
 ALWAYS_INLINE uint32_t phong_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz, const uint32_t a[6],
                                   const uint32_t da[6], const objstate *o, int object, light_cache *lc,
                                   shade_format fmt, unsigned bpp)
@@ -190,17 +207,7 @@ ALWAYS_INLINE uint32_t phong_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t
         if (z > old) {
             fresh += old == 0;
             *zr = z;
-            /* q2_30 -> q16_16, then unit length by the reciprocal root of |n|^2 */
-            const int32_t nx = shade_asr((int32_t)ax + 8192, 14), ny = shade_asr((int32_t)ay + 8192, 14),
-                          nz = shade_asr((int32_t)az + 8192, 14);
-            const uint64_t len2 = (uint64_t)((int64_t)nx * nx + (int64_t)ny * ny + (int64_t)nz * nz);
-            const int64_t k = shade_rsqrt_q28((uint32_t)(len2 >> 4)); /* |n| <= 1: fits */
-            const shade_vec3 nn = {(int32_t)shade_round_shift(nx * k, 16), (int32_t)shade_round_shift(ny * k, 16),
-                                   (int32_t)shade_round_shift(nz * k, 16)};
-            const shade_vec3 p = {(int32_t)px3, (int32_t)py3, (int32_t)pz3};
-            int32_t rgb[3];
-            shade_illuminate(&o->light, nn, p, rgb);
-            put_pixel(px, fmt, (uint32_t)rgb[0] + 32768u, (uint32_t)rgb[1] + 32768u, (uint32_t)rgb[2] + 32768u);
+            phong_pixel(px, fmt, o, ax, ay, az, px3, py3, pz3);
         }
         z += dz, ax += dx, ay += dy, az += dzn;
         px3 += dpx, py3 += dpy, pz3 += dpz;
@@ -295,6 +302,64 @@ ALWAYS_INLINE void tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, i
             a[k] += inc[k];
     }
     pdda_step(&t->right);
+}
+
+/* ---- tiny triangles ----------------------------------------------------------------------- */
+
+/* A tiny triangle's pixel (frame.h, tiny_rec) from its values at the pixel's centre, as the
+ * mode's span loop would shade it there, into out's first bpp bytes. */
+void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint8_t out[3])
+{
+    _Alignas(4) uint8_t px[4]; /* the pixel stores are aligned ones (frame.h) */
+    const shade_format fmt = f->format;
+    if (f->s->shading == SHADE_FLAT) {
+        shade_pack_pixel(px, fmt, h->flat_rgb >> 16, (h->flat_rgb >> 8) & 0xFFu, h->flat_rgb & 0xFFu);
+    } else if (f->s->shading == SHADE_GOURAUD) {
+        uint32_t c[3]; /* a centre's value lies between the vertices' but for the rounding */
+        for (unsigned k = 0; k < 3; k++)
+            c[k] = (uint32_t)(a[k] < 0 ? 0 : a[k] > f->chan_max[k] ? f->chan_max[k] : a[k]) + HALF_STEP;
+        if (fmt == SHADE_RGB565)
+            put_565(px, c[0], c[1], c[2]);
+        else
+            put_pixel(px, fmt, c[0], c[1], c[2]);
+    } else {
+        const objstate *o = &f->obj[h->object];
+        if (o->phong_fast) {
+            uint32_t rgb[3];
+            phong_fast(&o->fl, o->fl.count, o->fl_spec, shade_asr(a[0], 15), shade_asr(a[1], 15), shade_asr(a[2], 15), rgb);
+            put_pixel(px, fmt, rgb[0], rgb[1], rgb[2]);
+        } else {
+            phong_pixel(px, fmt, o, (uint32_t)a[0], (uint32_t)a[1], (uint32_t)a[2], (uint32_t)a[3], (uint32_t)a[4],
+                        (uint32_t)a[5]);
+        }
+    }
+    memcpy(out, px, 3);
+}
+
+/* A tiny triangle's pixels on row y: a depth test and a store each. */
+ALWAYS_INLINE void tiny_row(rowacc *acc, uint8_t *row, uint32_t *zrow, tiny_rec *t, int32_t y, unsigned bpp)
+{
+    const uint32_t dy = (uint32_t)(y - t->top);
+    unsigned k = t->at;
+    if (k >= t->n || t->dy[k] != dy)
+        return; /* no centre of this row is covered */
+    const int32_t lo = t->x[k];
+    for (; k < t->n && t->dy[k] == dy; k++) {
+        const int32_t x = t->x[k];
+        const uint32_t old = zrow[x];
+        if (t->z[k] > old) {
+            acc->covered += old == 0;
+            zrow[x] = t->z[k];
+            for (unsigned b = 0; b < bpp; b++)
+                row[(size_t)x * bpp + b] = t->px[k][b];
+        }
+    }
+    const int32_t hi = t->x[k - 1] + 1;
+    acc->lo = lo < acc->lo ? lo : acc->lo;
+    acc->hi = hi > acc->hi ? hi : acc->hi;
+    acc->pixels += (uint32_t)(hi - lo);
+    acc->spans++;
+    t->at = (uint8_t)k;
 }
 
 /* ---- n-gons ----------------------------------------------------------------------------- */
@@ -459,6 +524,8 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
         const uint16_t next = h->next;
         if (h->kind == REC_TRI)
             tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp);
+        else if (h->kind == REC_TINY)
+            tiny_row(&acc, f->row, f->zrow, (tiny_rec *)h, y, bpp);
         else
             (mode == SHADE_FLAT      ? ngon_row_flat
              : mode == SHADE_GOURAUD ? ngon_row_gouraud

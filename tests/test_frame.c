@@ -89,6 +89,22 @@ static void test_reference_sphere(void **state)
     check_scene("ref sphere", scene_ref, 1024, 768);
 }
 
+/* The reference sphere tessellated 48 x 96 and seen at 160 x 120: most of its triangles cover
+ * a pixel or two, so they take the tiny-triangle path (frame.h, tiny_rec). */
+static int scene_fine_sphere(host_scene *hs, shade_shading mode, uint16_t w, uint16_t h)
+{
+    (void)w;
+    (void)h;
+    return scene_reference_sphere(hs, mode, 48, 96);
+}
+
+static void test_tiny_triangles(void **state)
+{
+    (void)state;
+    check_scene("fine sphere", scene_fine_sphere, 160, 120);
+    check_scene("fine sphere", scene_fine_sphere, 320, 240);
+}
+
 static void test_point_light_local_viewer(void **state)
 {
     (void)state;
@@ -104,9 +120,11 @@ static void test_point_light_local_viewer(void **state)
 static void test_formats_agree(void **state)
 {
     (void)state;
-    for (int m = 0; m < 3; m++) {
+    for (int m = 0; m < 6; m++) { /* the demo, then the fine sphere (tiny triangles) */
         host_scene hs;
-        assert_true(scene_demo(&hs, (shade_shading)m, 320, 240));
+        const int mode = m % 3;
+        assert_true(m < 3 ? scene_demo(&hs, (shade_shading)mode, 320, 240)
+                          : scene_fine_sphere(&hs, (shade_shading)mode, 320, 240));
         host_image full = {0}, g = {0}, p = {0};
         assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_RGB888, &full, NULL), SHADE_OK);
         assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_GRAY8, &g, NULL), SHADE_OK);
@@ -124,7 +142,7 @@ static void test_formats_agree(void **state)
                            b5 = (unsigned)floor(c[2] * 31 / 255.0 + 0.5);
             const unsigned word = r5 * 2048 + g6 * 32 + b5, got = p.pixels[2 * i] * 256u + p.pixels[2 * i + 1];
             assert_int_equal(g.pixels[i], (c[0] * 77 + c[1] * 150 + c[2] * 29 + 128) >> 8);
-            if (m != SHADE_GOURAUD) {
+            if (mode != SHADE_GOURAUD) {
                 assert_int_equal(got, word);
                 continue;
             }
@@ -143,7 +161,7 @@ static void test_formats_agree(void **state)
                 checked++;
             }
         }
-        if (m == SHADE_GOURAUD) {
+        if (mode == SHADE_GOURAUD) {
             print_message("gouraud RGB565: %u channels against the float intensities, %.3f%% rounded to the "
                           "nearest field value, worst %.3f of a step; %u differ from RGB888 packed\n",
                           checked, 100.0 * nearest / checked, worst, packed_differs);
@@ -187,6 +205,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_demo_scene),
         cmocka_unit_test(test_reference_sphere),
+        cmocka_unit_test(test_tiny_triangles),
         cmocka_unit_test(test_point_light_local_viewer),
         cmocka_unit_test(test_formats_agree),
         cmocka_unit_test(test_rgb565_rounding),

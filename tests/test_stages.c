@@ -281,6 +281,81 @@ static void test_tiny_cover(void **state)
     assert_true(covered > 1000 && empty > 1000);
 }
 
+/* Whether pixel (i, j) is covered, by the rule covered_written_out applies. */
+static int pixel_written_out(const pvert *p, int32_t i, int32_t j)
+{
+    return covered_written_out(p, i, i, j, j);
+}
+
+/* A tiny triangle's record (frame.h, tiny_rec) against the coverage written out above and the
+ * plane in doubles: the same pixels in row order, depth within a unit and 2^-16 of the
+ * vertices' spread (the weights are q16), and each RGB565 field the plane's value rounded,
+ * but for values within 2^-10 of a half. */
+static void test_tiny_setup(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    f.format = SHADE_RGB565;
+    f.chan_max[0] = f.chan_max[2] = 31 * SHADE_ONE_Q16, f.chan_max[1] = 63 * SHADE_ONE_Q16;
+    _Alignas(8) uint8_t mem[256];
+    tiny_rec *t = (tiny_rec *)(void *)mem;
+    assert_true(sizeof(tiny_rec) <= shade__rec_stride(SHADE_GOURAUD) && sizeof(tiny_rec) <= shade__rec_stride(SHADE_FLAT));
+    unsigned tiny = 0, pixels = 0, not_tiny = 0;
+    for (int trial = 0; trial < 100000; trial++) {
+        pvert p[3];
+        const int32_t ox = 16 * rand_in(-2, 320), oy = 16 * rand_in(-2, 240), span = trial % 3 == 0 ? 16 : 48;
+        for (int k = 0; k < 3; k++) {
+            p[k].x_q4 = ox + (trial % 5 == 0 ? 8 * rand_in(0, span / 8) : rand_in(0, span));
+            p[k].y_q4 = oy + (trial % 5 == 0 ? 8 * rand_in(0, span / 8) : rand_in(0, span));
+            p[k].z = (uint32_t)rand_in(DEPTH_MIN, DEPTH_MAX) << 16;
+            for (int c = 0; c < 3; c++)
+                p[k].a[c] = rand_in(0, f.chan_max[c]);
+        }
+        const int64_t area2 = (int64_t)(p[1].x_q4 - p[0].x_q4) * (p[2].y_q4 - p[0].y_q4) -
+                              (int64_t)(p[2].x_q4 - p[0].x_q4) * (p[1].y_q4 - p[0].y_q4);
+        int32_t c0, c1, r0, r1;
+        if (area2 == 0)
+            continue;
+        if (!shade__tiny_centres(&f, p, &c0, &c1, &r0, &r1)) {
+            not_tiny++;
+            continue;
+        }
+        assert_true(c0 >= 0 && c1 < 320 && r0 >= 0 && r1 < 240 && (c1 - c0 + 1) * (r1 - r0 + 1) <= TINY_CENTRES);
+        shade__tiny_setup(&f, t, p, c0, c1, r0, r1);
+        tiny++;
+        unsigned k = 0;
+        for (int32_t j = r0; j <= r1; j++)
+            for (int32_t i = c0; i <= c1; i++) {
+                if (!pixel_written_out(p, i, j))
+                    continue;
+                assert_true(k < t->n);
+                assert_int_equal(t->x[k], i);
+                assert_int_equal(t->top + t->dy[k], j);
+                const double cx = 16.0 * i + 8, cy = 16.0 * j + 8;
+                pvert pz[3];
+                memcpy(pz, p, sizeof pz);
+                for (int v = 0; v < 3; v++)
+                    pz[v].a[0] = (int32_t)(p[v].z >> 8); /* the depth plane, in doubles, at 1/256 scale */
+                const double z = plane_at(pz, 0, cx, cy) * 256;
+                const double spread = fabs((double)p[1].z - p[0].z) + fabs((double)p[2].z - p[0].z);
+                assert_true(fabs((double)t->z[k] - z) <= 257 + spread * 0x1p-16);
+                const unsigned word = t->px[k][0] * 256u + t->px[k][1];
+                const unsigned field[3] = {word >> 11, (word >> 5) & 63u, word & 31u};
+                for (int c = 0; c < 3; c++) {
+                    const double v = plane_at(p, c, cx, cy) / 65536.0, want = floor(v + 0.5);
+                    if (fabs(v - floor(v) - 0.5) > 0x1p-10)
+                        assert_int_equal(field[c], (unsigned)(want < 0 ? 0 : want));
+                }
+                k++, pixels++;
+            }
+        assert_int_equal(t->n, k);
+    }
+    print_message("tiny set-up: %u tiny triangles, %u pixels, %u not tiny\n", tiny, pixels, not_tiny);
+    assert_true(tiny > 10000 && pixels > 10000 && not_tiny > 1000);
+}
+
 /* pow_q15 (illum.h) is the plain repeated squaring from the lowest bit, written out here with
  * its product starting at 1 and a squaring after every bit, for every x in q1_15 and shininess
  * 0 to 64 and the largest, 1024: starting the product at the lowest power and stopping at the
@@ -320,6 +395,7 @@ int main(void)
         cmocka_unit_test(test_dda_exact),
         cmocka_unit_test(test_pow_plain),
         cmocka_unit_test(test_tiny_cover),
+        cmocka_unit_test(test_tiny_setup),
         cmocka_unit_test(test_triangle_setup),
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_pow_zero),
