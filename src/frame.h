@@ -475,25 +475,52 @@ static inline int tri_covers(const pvert *v0, const pvert *v1, const pvert *v2, 
     return short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0;
 }
 
+/* edge_side and tri_covers in 32 bits, for a triangle within TINY_EXTENT pixels each way:
+ * its offsets are below 2^8, so the products are below 2^16 (the same values exactly). */
+static inline int32_t side32(const pvert *a, const pvert *b, int32_t px, int32_t py)
+{
+    return (px - a->x_q4) * (b->y_q4 - a->y_q4) - (b->x_q4 - a->x_q4) * (py - a->y_q4);
+}
+
+static inline int tri_covers32(const pvert *v0, const pvert *v1, const pvert *v2, int short_left, int32_t px, int32_t py)
+{
+    if (py < v0->y_q4 || py >= v2->y_q4)
+        return 0;
+    const int upper = py < v1->y_q4;
+    const int32_t lng = side32(v0, v2, px, py), shrt = side32(upper ? v0 : v1, upper ? v1 : v2, px, py);
+    return short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0;
+}
+
 /* Whether a triangle whose candidate pixel centres (columns c0..c1, rows r0..r1, within the
  * frame) are at most TINY_CENTRES covers any of them: most drawn triangles of a big mesh seen
  * small are that small, and a good share of them covers none (between the pixel centres), so
- * the test saves their set-up, their vertices' lighting and their rows. */
-static inline int tri_covers_any(const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1)
+ * the test saves their set-up, their vertices' lighting and their rows. wide: the triangle
+ * may reach TINY_EXTENT pixels or more (its candidates cut down by the frame's edges), so the
+ * edges take 64 bits. */
+static inline int tri_covers_any_in(const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1, int wide)
 {
     const pvert *v0 = &pv[0], *v1 = &pv[1], *v2 = &pv[2], *tmp;
     if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
     if (v2->y_q4 < v1->y_q4) tmp = v1, v1 = v2, v2 = tmp;
     if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
     /* the sign of twice the area, as setup.c takes it */
-    const int64_t den = recip_smul(v1->x_q4 - v0->x_q4, v2->y_q4 - v0->y_q4) -
-                        recip_smul(v2->x_q4 - v0->x_q4, v1->y_q4 - v0->y_q4);
-    const int short_left = den < 0;
+    const int short_left = wide ? edge_side(v0, v2, v1->x_q4, v1->y_q4) < 0 : side32(v0, v2, v1->x_q4, v1->y_q4) < 0;
     for (int32_t j = r0; j <= r1; j++)
         for (int32_t i = c0; i <= c1; i++)
-            if (tri_covers(v0, v1, v2, short_left, 16 * i + 8, 16 * j + 8))
+            if (wide ? tri_covers(v0, v1, v2, short_left, 16 * i + 8, 16 * j + 8)
+                     : tri_covers32(v0, v1, v2, short_left, 16 * i + 8, 16 * j + 8))
                 return 1;
     return 0;
+}
+
+static inline int tri_covers_any(const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1)
+{
+    int32_t minx = pv[0].x_q4, maxx = minx, miny = pv[0].y_q4, maxy = miny;
+    for (unsigned k = 1; k < 3; k++) {
+        minx = pv[k].x_q4 < minx ? pv[k].x_q4 : minx, maxx = pv[k].x_q4 > maxx ? pv[k].x_q4 : maxx;
+        miny = pv[k].y_q4 < miny ? pv[k].y_q4 : miny, maxy = pv[k].y_q4 > maxy ? pv[k].y_q4 : maxy;
+    }
+    return tri_covers_any_in(pv, c0, c1, r0, r1, maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT);
 }
 
 /* The rows a built polygon covers and the records it takes there (0: it draws nothing), for
@@ -501,9 +528,32 @@ static inline int tri_covers_any(const pvert *pv, int32_t c0, int32_t c1, int32_
 static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned n, int built, int32_t *top_out,
                                        int32_t *bottom_out)
 {
+    if (built == BUILD_DRAW && n == 3) { /* a triangle's edges cover every row of its extent */
+        /* the pixel centres (16 i + 8) inside its x extent, then the rows', within the frame:
+         * none is common for the tiny triangles of a big mesh seen small */
+        const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4;
+        const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+        const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+        const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1;
+        const int32_t c0 = a < 0 ? 0 : a, c1 = b > f->w - 1 ? f->w - 1 : b;
+        if (c0 > c1)
+            return 0;
+        const int32_t y0 = pv[0].y_q4, y1 = pv[1].y_q4, y2 = pv[2].y_q4;
+        const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
+        const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
+        const int32_t c = first_row(miny), d = last_row(maxy);
+        const int32_t r0 = c < 0 ? 0 : c, r1 = d > f->h - 1 ? f->h - 1 : d;
+        *top_out = r0, *bottom_out = r1;
+        if (r0 > r1)
+            return 0;
+        if ((c1 - c0 + 1) * (r1 - r0 + 1) > TINY_CENTRES)
+            return 1;
+        if (maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT)
+            return tri_covers_any_in(pv, c0, c1, r0, r1, 1); /* the frame cut its candidates down */
+        return tri_covers_any_in(pv, c0, c1, r0, r1, 0);
+    }
     int32_t top = INT32_MAX, bottom = -1, edges = 0;
-    /* no pixel centre (16 i + 8) inside its x extent: nothing to draw (common for the tiny
-     * triangles of a big mesh seen small) */
+    /* no pixel centre (16 i + 8) inside its x extent: nothing to draw */
     int has_centre = 0;
     int32_t c0 = 0, c1 = -1;
     if (built == BUILD_DRAW) { /* screen x of a drawn polygon is far inside int32 */
@@ -514,21 +564,6 @@ static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned
         }
         c0 = ceil16(minx - 8), c1 = ceil16(maxx - 8) - 1;
         has_centre = c0 <= c1 && c1 >= 0 && c0 < f->w;
-    }
-    if (has_centre && n == 3) { /* a triangle's edges cover every row from top to bottom */
-        const int32_t ymin = pv[0].y_q4 < pv[1].y_q4 ? (pv[0].y_q4 < pv[2].y_q4 ? pv[0].y_q4 : pv[2].y_q4)
-                                                     : (pv[1].y_q4 < pv[2].y_q4 ? pv[1].y_q4 : pv[2].y_q4);
-        const int32_t ymax = pv[0].y_q4 > pv[1].y_q4 ? (pv[0].y_q4 > pv[2].y_q4 ? pv[0].y_q4 : pv[2].y_q4)
-                                                     : (pv[1].y_q4 > pv[2].y_q4 ? pv[1].y_q4 : pv[2].y_q4);
-        const int32_t r0 = first_row(ymin), r1 = last_row(ymax);
-        top = r0 < 0 ? 0 : r0;
-        bottom = r1 > f->h - 1 ? f->h - 1 : r1;
-        edges = top <= bottom;
-        c0 = c0 < 0 ? 0 : c0;
-        c1 = c1 > f->w - 1 ? f->w - 1 : c1;
-        if (edges && (c1 - c0 + 1) * (bottom - top + 1) <= TINY_CENTRES) /* each within the frame */
-            edges = tri_covers_any(pv, c0, c1, top, bottom);
-        has_centre = 0;
     }
     for (unsigned k = 0; has_centre && k < n; k++) {
         const pvert *a = &pv[k], *b = &pv[k + 1 < n ? k + 1 : 0];

@@ -202,15 +202,8 @@ int shade__tiny_centres(const frame *f, const pvert *pv, int32_t *c0, int32_t *c
     return *c0 <= *c1 && *r0 <= *r1 && (*c1 - *c0 + 1) * (*r1 - *r0 + 1) <= TINY_CENTRES;
 }
 
-/* (px - xa)(yb - ya) - (xb - xa)(py - ya), edge_side (frame.h) in 32 bits: a tiny triangle's
- * offsets are below 2^8, so the products are below 2^16. */
-static inline int32_t tiny_side(const pvert *a, const pvert *b, int32_t px, int32_t py)
-{
-    return (px - a->x_q4) * (b->y_q4 - a->y_q4) - (b->x_q4 - a->x_q4) * (py - a->y_q4);
-}
-
 /* A tiny triangle's pixels (frame.h, tiny_rec): each candidate centre tested by the raster's
- * rules (tri_covers' tests, in 32 bits), and each covered one shaded at its centre from its
+ * rules (tri_covers32's tests), and each covered one shaded at its centre from its
  * barycentric weights, l1 = u / den and l2 = w / den for v1 and v2 in q16: two 32-bit
  * divisions a pixel for all its values (each within 2^-17 of the exact weight, a far smaller
  * error than the output's). */
@@ -220,7 +213,7 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, int32_t c0,
     if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
     if (v2->y_q4 < v1->y_q4) tmp = v1, v1 = v2, v2 = tmp;
     if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
-    const int32_t den = tiny_side(v0, v2, v1->x_q4, v1->y_q4); /* twice the signed area */
+    const int32_t den = side32(v0, v2, v1->x_q4, v1->y_q4); /* twice the signed area */
     const int short_left = den < 0;
     const uint32_t uden = (uint32_t)(den < 0 ? -den : den);
     const unsigned na = f->nattr;
@@ -233,14 +226,14 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, int32_t c0,
         const int upper = py < v1->y_q4;
         for (int32_t i = c0; i <= c1; i++) {
             const int32_t px = 16 * i + 8;
-            /* tri_covers: the long edge v0 -> v2 and the short side's edge at this row */
-            const int32_t lng = tiny_side(v0, v2, px, py);
-            const int32_t shrt = upper ? tiny_side(v0, v1, px, py) : tiny_side(v1, v2, px, py);
+            /* tri_covers32, written out to keep its edge values: the long edge v0 -> v2 and
+             * the short side's edge on this row */
+            const int32_t lng = side32(v0, v2, px, py), up = side32(v0, v1, px, py);
+            const int32_t shrt = upper ? up : side32(v1, v2, px, py);
             if (!(short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0))
                 continue;
-            /* u = lng is v1's weight times den, w = -side(v0, v1) v2's; inside, both take
-             * den's sign */
-            const int32_t u = lng, w = -tiny_side(v0, v1, px, py);
+            /* v1's weight times den is lng, v2's is -up; inside, both take den's sign */
+            const int32_t u = lng, w = -up;
             const uint32_t l1 = ((uint32_t)(den < 0 ? -u : u) * 65536u + uden / 2) / uden;
             const uint32_t l2 = ((uint32_t)(den < 0 ? -w : w) * 65536u + uden / 2) / uden;
             int32_t a[MAX_ATTRS];

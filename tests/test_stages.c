@@ -271,6 +271,8 @@ static void test_tiny_cover(void **state)
         if (c0 > c1 || r0 > r1)
             continue;
         const int want = covered_written_out(p, c0, c1, r0, r1);
+        /* the 32-bit and the 64-bit edges (frame.h, tri_covers_any_in) agree */
+        assert_int_equal(tri_covers_any_in(p, c0, c1, r0, r1, 1), want);
         if (tri_covers_any(p, c0, c1, r0, r1) != want)
             fail_msg("(%d,%d) (%d,%d) (%d,%d): tiny test %d, written out %d", p[0].x_q4, p[0].y_q4, p[1].x_q4,
                      p[1].y_q4, p[2].x_q4, p[2].y_q4, !want, want);
