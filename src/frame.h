@@ -406,18 +406,28 @@ enum { BUILD_DRAW, BUILD_CULLED, BUILD_SKIPPED, BUILD_GENERAL };
  * (no area, or a front face wholly left or right of the frame), BUILD_CULLED (a back face,
  * when cull, wherever it lies), or
  * BUILD_GENERAL: a vertex lies outside, so it goes the general way (build_polygon). */
-static inline int shade__build_triangle(const frame *f, const vcache *vc, const uint16_t *idx, int cull, pvert *pv)
+/* Its first tests, on the cache entries alone: BUILD_GENERAL, BUILD_SKIPPED for no area,
+ * BUILD_CULLED, or BUILD_DRAW for a front face still to be tested against the frame. */
+static inline int shade__classify_triangle(const vcache *c0, const vcache *c1, const vcache *c2, int cull)
 {
-    const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
     if (c0->x == VC_CLIPPED || c1->x == VC_CLIPPED || c2->x == VC_CLIPPED)
         return BUILD_GENERAL;
-    const int32_t cx = 8 * f->w, cy = 8 * f->h;
     /* twice the signed area (y runs down, so front faces come out negative) */
     const int64_t area2 = recip_smul(c1->x - c0->x, c2->y - c0->y) - recip_smul(c2->x - c0->x, c1->y - c0->y);
     if (area2 == 0)
         return BUILD_SKIPPED;
     if (area2 > 0 && cull) /* half of a closed mesh: tested before anything else is read */
         return BUILD_CULLED;
+    return BUILD_DRAW;
+}
+
+static inline int shade__build_triangle(const frame *f, const vcache *vc, const uint16_t *idx, int cull, pvert *pv)
+{
+    const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
+    const int r = shade__classify_triangle(c0, c1, c2, cull);
+    if (r != BUILD_DRAW)
+        return r;
+    const int32_t cx = 8 * f->w, cy = 8 * f->h;
     const int32_t minx = c0->x < c1->x ? (c0->x < c2->x ? c0->x : c2->x) : (c1->x < c2->x ? c1->x : c2->x);
     const int32_t maxx = c0->x > c1->x ? (c0->x > c2->x ? c0->x : c2->x) : (c1->x > c2->x ? c1->x : c2->x);
     if (maxx + cx <= 8 || minx + cx > 16 * f->w - 8)
@@ -456,39 +466,54 @@ shade_status shade__frame_start(frame *f, const shade_scene *s, const shade_targ
 /* (px - xa)(yb - ya) - (xb - xa)(py - ya) for an edge a -> b going down (yb > ya): >= 0 where
  * the point lies at or right of the edge's crossing of its row. Coordinates of a drawn
  * polygon lie within 2^19 of each other, so the differences fit 32 bits. */
+static inline int64_t side64_xy(int32_t ax, int32_t ay, int32_t bx, int32_t by, int32_t px, int32_t py)
+{
+    return recip_smul(px - ax, by - ay) - recip_smul(bx - ax, py - ay);
+}
+
+/* The same in 32 bits, for a triangle within TINY_EXTENT pixels each way: its offsets are
+ * below 2^8, so the products are below 2^16 (the same values exactly). */
+static inline int32_t side32_xy(int32_t ax, int32_t ay, int32_t bx, int32_t by, int32_t px, int32_t py)
+{
+    return (px - ax) * (by - ay) - (bx - ax) * (py - ay);
+}
+
 static inline int64_t edge_side(const pvert *a, const pvert *b, int32_t px, int32_t py)
 {
-    return recip_smul(px - a->x_q4, b->y_q4 - a->y_q4) - recip_smul(b->x_q4 - a->x_q4, py - a->y_q4);
+    return side64_xy(a->x_q4, a->y_q4, b->x_q4, b->y_q4, px, py);
 }
 
-/* Whether triangle v0 v1 v2 (sorted by y, v0 top; short_left: v1 lies left of the long edge
- * v0 -> v2) covers the pixel centre (px, py), by the raster's own rules (setup.c, span.c): a
- * row from the top vertex inclusive to the bottom one exclusive, and in the row from the left
- * edge's crossing inclusive to the right edge's exclusive, the short side being v0 -> v1 above
- * v1 and v1 -> v2 from it on. Exact, as the raster's steps are. */
-static inline int tri_covers(const pvert *v0, const pvert *v1, const pvert *v2, int short_left, int32_t px, int32_t py)
-{
-    if (py < v0->y_q4 || py >= v2->y_q4)
-        return 0;
-    const int upper = py < v1->y_q4;
-    const int64_t lng = edge_side(v0, v2, px, py), shrt = edge_side(upper ? v0 : v1, upper ? v1 : v2, px, py);
-    return short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0;
-}
-
-/* edge_side and tri_covers in 32 bits, for a triangle within TINY_EXTENT pixels each way:
- * its offsets are below 2^8, so the products are below 2^16 (the same values exactly). */
 static inline int32_t side32(const pvert *a, const pvert *b, int32_t px, int32_t py)
 {
-    return (px - a->x_q4) * (b->y_q4 - a->y_q4) - (b->x_q4 - a->x_q4) * (py - a->y_q4);
+    return side32_xy(a->x_q4, a->y_q4, b->x_q4, b->y_q4, px, py);
+}
+
+/* Whether triangle (x0, y0) (x1, y1) (x2, y2) (sorted by y, v0 top; short_left: v1 lies left
+ * of the long edge v0 -> v2) covers the pixel centre (px, py), by the raster's own rules
+ * (setup.c, span.c): a row from the top vertex inclusive to the bottom one exclusive, and in
+ * the row from the left edge's crossing inclusive to the right edge's exclusive, the short
+ * side being v0 -> v1 above v1 and v1 -> v2 from it on. Exact, as the raster's steps are;
+ * wide: in 64 bits, else the triangle must be within TINY_EXTENT pixels each way. */
+static inline int covers_xy(int wide, int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2,
+                            int short_left, int32_t px, int32_t py)
+{
+    if (py < y0 || py >= y2)
+        return 0;
+    const int upper = py < y1;
+    const int32_t ax = upper ? x0 : x1, ay = upper ? y0 : y1, bx = upper ? x1 : x2, by = upper ? y1 : y2;
+    const int lng_in = wide ? side64_xy(x0, y0, x2, y2, px, py) >= 0 : side32_xy(x0, y0, x2, y2, px, py) >= 0;
+    const int shrt_in = wide ? side64_xy(ax, ay, bx, by, px, py) >= 0 : side32_xy(ax, ay, bx, by, px, py) >= 0;
+    return short_left ? shrt_in && !lng_in : lng_in && !shrt_in;
+}
+
+static inline int tri_covers(const pvert *v0, const pvert *v1, const pvert *v2, int short_left, int32_t px, int32_t py)
+{
+    return covers_xy(1, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, short_left, px, py);
 }
 
 static inline int tri_covers32(const pvert *v0, const pvert *v1, const pvert *v2, int short_left, int32_t px, int32_t py)
 {
-    if (py < v0->y_q4 || py >= v2->y_q4)
-        return 0;
-    const int upper = py < v1->y_q4;
-    const int32_t lng = side32(v0, v2, px, py), shrt = side32(upper ? v0 : v1, upper ? v1 : v2, px, py);
-    return short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0;
+    return covers_xy(0, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, short_left, px, py);
 }
 
 /* Whether a triangle whose candidate pixel centres (columns c0..c1, rows r0..r1, within the
@@ -497,20 +522,25 @@ static inline int tri_covers32(const pvert *v0, const pvert *v1, const pvert *v2
  * the test saves their set-up, their vertices' lighting and their rows. wide: the triangle
  * may reach TINY_EXTENT pixels or more (its candidates cut down by the frame's edges), so the
  * edges take 64 bits. */
-static inline int tri_covers_any_in(const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1, int wide)
+static inline int tri_covers_any_xy(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2, int32_t c0,
+                                    int32_t c1, int32_t r0, int32_t r1, int wide)
 {
-    const pvert *v0 = &pv[0], *v1 = &pv[1], *v2 = &pv[2], *tmp;
-    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
-    if (v2->y_q4 < v1->y_q4) tmp = v1, v1 = v2, v2 = tmp;
-    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
+    int32_t t;
+    if (y1 < y0) t = x0, x0 = x1, x1 = t, t = y0, y0 = y1, y1 = t;
+    if (y2 < y1) t = x1, x1 = x2, x2 = t, t = y1, y1 = y2, y2 = t;
+    if (y1 < y0) t = x0, x0 = x1, x1 = t, t = y0, y0 = y1, y1 = t;
     /* the sign of twice the area, as setup.c takes it */
-    const int short_left = wide ? edge_side(v0, v2, v1->x_q4, v1->y_q4) < 0 : side32(v0, v2, v1->x_q4, v1->y_q4) < 0;
+    const int short_left = wide ? side64_xy(x0, y0, x2, y2, x1, y1) < 0 : side32_xy(x0, y0, x2, y2, x1, y1) < 0;
     for (int32_t j = r0; j <= r1; j++)
         for (int32_t i = c0; i <= c1; i++)
-            if (wide ? tri_covers(v0, v1, v2, short_left, 16 * i + 8, 16 * j + 8)
-                     : tri_covers32(v0, v1, v2, short_left, 16 * i + 8, 16 * j + 8))
+            if (covers_xy(wide, x0, y0, x1, y1, x2, y2, short_left, 16 * i + 8, 16 * j + 8))
                 return 1;
     return 0;
+}
+
+static inline int tri_covers_any_in(const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1, int wide)
+{
+    return tri_covers_any_xy(pv[0].x_q4, pv[0].y_q4, pv[1].x_q4, pv[1].y_q4, pv[2].x_q4, pv[2].y_q4, c0, c1, r0, r1, wide);
 }
 
 static inline int tri_covers_any(const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1)
@@ -523,35 +553,41 @@ static inline int tri_covers_any(const pvert *pv, int32_t c0, int32_t c1, int32_
     return tri_covers_any_in(pv, c0, c1, r0, r1, maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT);
 }
 
+/* The rows a drawn triangle (screen vertices in q28_4) covers, and whether it draws anything
+ * (its one record): what shade__poly_rows gives for a triangle, on scalars, so that the
+ * polygon pass can take it straight from the vertex cache. */
+static inline int32_t tri_rows(const frame *f, int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2,
+                               int32_t *top_out, int32_t *bottom_out)
+{
+    /* the pixel centres (16 i + 8) inside its x extent, then the rows', within the frame:
+     * none is common for the tiny triangles of a big mesh seen small */
+    const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+    const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+    const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1;
+    const int32_t c0 = a < 0 ? 0 : a, c1 = b > f->w - 1 ? f->w - 1 : b;
+    if (c0 > c1)
+        return 0;
+    const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
+    const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
+    const int32_t c = first_row(miny), d = last_row(maxy);
+    const int32_t r0 = c < 0 ? 0 : c, r1 = d > f->h - 1 ? f->h - 1 : d;
+    *top_out = r0, *bottom_out = r1;
+    if (r0 > r1)
+        return 0;
+    if ((c1 - c0 + 1) * (r1 - r0 + 1) > TINY_CENTRES)
+        return 1;
+    if (maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT) /* the frame cut its candidates down */
+        return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, c0, c1, r0, r1, 1);
+    return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, c0, c1, r0, r1, 0);
+}
+
 /* The rows a built polygon covers and the records it takes there (0: it draws nothing), for
  * the polygon pass and shade_measure alike; inline, as it runs once a polygon a frame. */
 static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned n, int built, int32_t *top_out,
                                        int32_t *bottom_out)
 {
-    if (built == BUILD_DRAW && n == 3) { /* a triangle's edges cover every row of its extent */
-        /* the pixel centres (16 i + 8) inside its x extent, then the rows', within the frame:
-         * none is common for the tiny triangles of a big mesh seen small */
-        const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4;
-        const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
-        const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
-        const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1;
-        const int32_t c0 = a < 0 ? 0 : a, c1 = b > f->w - 1 ? f->w - 1 : b;
-        if (c0 > c1)
-            return 0;
-        const int32_t y0 = pv[0].y_q4, y1 = pv[1].y_q4, y2 = pv[2].y_q4;
-        const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
-        const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
-        const int32_t c = first_row(miny), d = last_row(maxy);
-        const int32_t r0 = c < 0 ? 0 : c, r1 = d > f->h - 1 ? f->h - 1 : d;
-        *top_out = r0, *bottom_out = r1;
-        if (r0 > r1)
-            return 0;
-        if ((c1 - c0 + 1) * (r1 - r0 + 1) > TINY_CENTRES)
-            return 1;
-        if (maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT)
-            return tri_covers_any_in(pv, c0, c1, r0, r1, 1); /* the frame cut its candidates down */
-        return tri_covers_any_in(pv, c0, c1, r0, r1, 0);
-    }
+    if (built == BUILD_DRAW && n == 3) /* a triangle's edges cover every row of its extent */
+        return tri_rows(f, pv[0].x_q4, pv[0].y_q4, pv[1].x_q4, pv[1].y_q4, pv[2].x_q4, pv[2].y_q4, top_out, bottom_out);
     int32_t top = INT32_MAX, bottom = -1, edges = 0;
     /* no pixel centre (16 i + 8) inside its x extent: nothing to draw */
     int has_centre = 0;
@@ -585,13 +621,31 @@ static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned
     return n == 3 ? 1 : 1 + edges; /* a triangle is one record; an n-gon a header and one per edge */
 }
 
+/* Whether assembled triangle pv is tiny (tiny_rec), and if so its candidate centres: columns
+ * c0..c1 and rows r0..r1, within the frame. Inline, as activation takes it for every triangle. */
+static inline int shade__tiny_centres(const frame *f, const pvert *pv, int32_t *c0, int32_t *c1, int32_t *r0, int32_t *r1)
+{
+    const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4, y0 = pv[0].y_q4, y1 = pv[1].y_q4, y2 = pv[2].y_q4;
+    const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+    const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+    const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
+    const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
+    if (maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT)
+        return 0;
+    const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1, c = first_row(miny), d = last_row(maxy);
+    *c0 = a < 0 ? 0 : a;
+    *c1 = b > f->w - 1 ? f->w - 1 : b;
+    *r0 = c < 0 ? 0 : c;
+    *r1 = d > f->h - 1 ? f->h - 1 : d;
+    return *c0 <= *c1 && *r0 <= *r1 && (*c1 - *c0 + 1) * (*r1 - *r0 + 1) <= TINY_CENTRES;
+}
+
 /* setup.c */
 uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p);
 void shade__dda_init(dda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);
 void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);
 void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row);
 void shade__tri_switch(const frame *f, tri_rec *t, int32_t row);
-int shade__tiny_centres(const frame *f, const pvert *pv, int32_t *c0, int32_t *c1, int32_t *r0, int32_t *r1);
 void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1);
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row);
 

@@ -84,22 +84,30 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
         const shade_mesh *m = f->s->objects[i].mesh;
         const vcache *vc = f->vc + f->obj[i].first_vertex;
         const int triangles = shade__triangle_mesh(m);
+        const int32_t cx = 8 * f->w, cy = 8 * f->h;
         for (uint32_t p = 0; p < m->polygon_count; p++) {
-            pvert pv[CLIP_VERTS];
-            unsigned n = 3;
-            int clipped = 0;
-            /* a triangle mesh's triangles the short way (frame.h), anything else through
-             * build_polygon, which takes the same short way first */
-            int r = triangles ? shade__build_triangle(f, vc, m->indices + 3 * p, cull, pv) : BUILD_GENERAL;
-            if (r == BUILD_GENERAL)
+            int32_t top = 0, bottom = 0, recs = 0;
+            int r = BUILD_GENERAL;
+            if (triangles) { /* a triangle mesh's triangles straight from the cache (frame.h) */
+                const uint16_t *idx = m->indices + 3 * p;
+                const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
+                r = shade__classify_triangle(c0, c1, c2, cull);
+                if (r == BUILD_DRAW)
+                    recs = tri_rows(f, cx + c0->x, cy + c0->y, cx + c1->x, cy + c1->y, cx + c2->x, cy + c2->y, &top, &bottom);
+            }
+            if (r == BUILD_GENERAL) { /* anything else through build_polygon */
+                pvert pv[CLIP_VERTS];
+                unsigned n = 3;
+                int clipped = 0;
                 r = shade__build_polygon(f, i, p, 0, pv, &n, &clipped);
-            f->st.polygons_clipped += (uint32_t)clipped;
+                f->st.polygons_clipped += (uint32_t)clipped;
+                if (r != BUILD_CULLED)
+                    recs = shade__poly_rows(f, pv, n, r, &top, &bottom);
+            }
             if (r == BUILD_CULLED) {
                 f->st.polygons_culled++;
                 continue;
             }
-            int32_t top, bottom;
-            const int32_t recs = shade__poly_rows(f, pv, n, r, &top, &bottom);
             if (recs == 0) {
                 f->st.polygons_skipped++;
                 continue;

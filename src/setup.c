@@ -183,25 +183,6 @@ void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
     }
 }
 
-/* Whether assembled triangle pv is tiny (frame.h), and if so its candidate centres: columns
- * c0..c1 and rows r0..r1, within the frame. */
-int shade__tiny_centres(const frame *f, const pvert *pv, int32_t *c0, int32_t *c1, int32_t *r0, int32_t *r1)
-{
-    const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4, y0 = pv[0].y_q4, y1 = pv[1].y_q4, y2 = pv[2].y_q4;
-    const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
-    const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
-    const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
-    const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
-    if (maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT)
-        return 0;
-    const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1, c = first_row(miny), d = last_row(maxy);
-    *c0 = a < 0 ? 0 : a;
-    *c1 = b > f->w - 1 ? f->w - 1 : b;
-    *r0 = c < 0 ? 0 : c;
-    *r1 = d > f->h - 1 ? f->h - 1 : d;
-    return *c0 <= *c1 && *r0 <= *r1 && (*c1 - *c0 + 1) * (*r1 - *r0 + 1) <= TINY_CENTRES;
-}
-
 /* A tiny triangle's pixels (frame.h, tiny_rec): each candidate centre tested by the raster's
  * rules (tri_covers32's tests), and each covered one shaded at its centre from its
  * barycentric weights, l1 = u / den and l2 = w / den for v1 and v2 in q16: two 32-bit

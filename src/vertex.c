@@ -8,13 +8,19 @@
  * per frame. fold_transform() keeps its elements within +-256 (a rotation times the largest
  * scale), so each sum of products stays under 2^58; a quantised mesh's, up to 2^33 in q16,
  * take points below 2^15. */
-void shade__eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
+/* Inline here, where the vertex pass takes it for every vertex; shade__eye_point for the rest. */
+static inline void eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
 {
     for (int i = 0; i < 3; i++) {
         const int64_t *m = o->to_eye_q16[i];
         const int64_t v = shade_round_shift(recip_smul64(m[0], p.x) + recip_smul64(m[1], p.y) + recip_smul64(m[2], p.z), 16) + m[3];
         e[i] = shade_sat32(v);
     }
+}
+
+void shade__eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
+{
+    eye_point(o, p, e);
 }
 
 /* A quantised mesh's points are q1_15 fractions of its extent: p_q16 = q15 extent_q16 / 2^15,
@@ -112,7 +118,7 @@ static int32_t clamp_screen(int64_t v)
 /* Perspective projection of an eye point in front of the near plane and inside the guard band,
  * as offsets from the frame's centre: x = (x / -z) (W/2) / tan_x, y = -(y / -z) (H/2) / tan_y
  * in q28_4 rounded to nearest, and z = near / -z as q16_16 of z16. */
-void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
+static inline void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
 {
     const shade_camera *c = &f->s->camera;
     const int64_t depth = -e[2];
@@ -127,6 +133,11 @@ void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *
     const int64_t d = recip_div((int64_t)c->near << 32, rd);
     const int64_t lo = (int64_t)DEPTH_MIN << 16, hi = (int64_t)DEPTH_MAX << 16;
     *z = (uint32_t)(d < lo ? lo : d > hi ? hi : d);
+}
+
+void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
+{
+    project(f, e, x_q4, y_q4, z);
 }
 
 /* A normal into eye space, unit length. A rotation keeps a unit normal unit, to within the
@@ -219,12 +230,12 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
 static inline void vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache *c)
 {
     int64_t e[3];
-    shade__eye_point(o, p, e);
+    eye_point(o, p, e);
     const uint8_t clip = outcode(f, e);
     if (clip == 0) {
         int32_t x, y;
         uint32_t z;
-        shade__project(f, e, &x, &y, &z);
+        project(f, e, &x, &y, &z);
         /* inside the cache band by the outcode; the clamp only guards its rounding */
         c->x = (int16_t)(x > INT16_MAX ? INT16_MAX : x < -INT16_MAX ? -INT16_MAX : x);
         c->y = (int16_t)(y > INT16_MAX ? INT16_MAX : y < -INT16_MAX ? -INT16_MAX : y);
