@@ -531,10 +531,26 @@ static inline int tri_covers_any_xy(int32_t x0, int32_t y0, int32_t x1, int32_t 
     if (y1 < y0) t = x0, x0 = x1, x1 = t, t = y0, y0 = y1, y1 = t;
     /* the sign of twice the area, as setup.c takes it */
     const int short_left = wide ? side64_xy(x0, y0, x2, y2, x1, y1) < 0 : side32_xy(x0, y0, x2, y2, x1, y1) < 0;
-    for (int32_t j = r0; j <= r1; j++)
-        for (int32_t i = c0; i <= c1; i++)
-            if (covers_xy(wide, x0, y0, x1, y1, x2, y2, short_left, 16 * i + 8, 16 * j + 8))
+    if (wide) {
+        for (int32_t j = r0; j <= r1; j++)
+            for (int32_t i = c0; i <= c1; i++)
+                if (covers_xy(1, x0, y0, x1, y1, x2, y2, short_left, 16 * i + 8, 16 * j + 8))
+                    return 1;
+        return 0;
+    }
+    /* covers_xy's tests with the two edge values stepped along the row (by 16 dy a pixel) */
+    for (int32_t j = r0; j <= r1; j++) {
+        const int32_t py = 16 * j + 8, px = 16 * c0 + 8;
+        if (py < y0 || py >= y2)
+            continue;
+        const int upper = py < y1;
+        const int32_t ax = upper ? x0 : x1, ay = upper ? y0 : y1, bx = upper ? x1 : x2, by = upper ? y1 : y2;
+        int32_t lng = side32_xy(x0, y0, x2, y2, px, py), shrt = side32_xy(ax, ay, bx, by, px, py);
+        const int32_t dl = 16 * (y2 - y0), ds = 16 * (by - ay);
+        for (int32_t i = c0; i <= c1; i++, lng += dl, shrt += ds)
+            if (short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0)
                 return 1;
+    }
     return 0;
 }
 
