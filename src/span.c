@@ -46,9 +46,14 @@ ALWAYS_INLINE void put_pixel(uint8_t *px, shade_format fmt, uint32_t r, uint32_t
 
 /* Gouraud's RGB565 pixel: the channels are already in the fields' units (frame.h), with half a
  * step added, so each field is its channel's integer part. */
+ALWAYS_INLINE uint32_t word_565(uint32_t r, uint32_t g, uint32_t b)
+{
+    return (r >> 16) << 11 | (g >> 16) << 5 | b >> 16;
+}
+
 ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
 {
-    store_565(px, (uint16_t)((r >> 16) << 11 | (g >> 16) << 5 | b >> 16));
+    store_565(px, (uint16_t)word_565(r, g, b));
 }
 
 /* ---- the three span loops: each returns the pixels it covered first ----------------------- */
@@ -316,12 +321,14 @@ void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint
         shade_pack_pixel(px, fmt, h->flat_rgb >> 16, (h->flat_rgb >> 8) & 0xFFu, h->flat_rgb & 0xFFu);
     } else if (f->s->shading == SHADE_GOURAUD) {
         uint32_t c[3]; /* a centre's value lies between the vertices' but for the rounding */
-        for (unsigned k = 0; k < 3; k++)
+        UNROLL for (unsigned k = 0; k < 3; k++)
             c[k] = (uint32_t)(a[k] < 0 ? 0 : a[k] > f->chan_max[k] ? f->chan_max[k] : a[k]) + HALF_STEP;
-        if (fmt == SHADE_RGB565)
-            put_565(px, c[0], c[1], c[2]);
-        else
-            put_pixel(px, fmt, c[0], c[1], c[2]);
+        if (fmt == SHADE_RGB565) { /* most significant byte first, as store_565 */
+            const uint32_t w = word_565(c[0], c[1], c[2]);
+            out[0] = (uint8_t)(w >> 8), out[1] = (uint8_t)w;
+            return;
+        }
+        put_pixel(px, fmt, c[0], c[1], c[2]);
     } else {
         const objstate *o = &f->obj[h->object];
         if (o->phong_fast) {
