@@ -52,8 +52,8 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     unsigned n = 3;
     int clipped;
     const shade_mesh *m = f->s->objects[oi].mesh;
-    /* the short way (frame.h) for a triangle mesh's triangle: it was drawn, so no culling */
-    if (!(shade__triangle_mesh(m) && shade__assemble_triangle(f, &f->obj[oi], m, m->indices + 3 * p, 0, 1, pv) == BUILD_DRAW) &&
+    /* the short way (frame.h) for a triangle mesh's triangle */
+    if (!(shade__triangle_mesh(m) && shade__load_triangle(f, &f->obj[oi], m, m->indices + 3 * p, pv)) &&
         shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW)
         return; /* cannot happen: the polygon pass filed only drawable polygons */
     const uint16_t i = take_rec(f);

@@ -449,6 +449,23 @@ static inline int shade__assemble_triangle(frame *f, const objstate *o, const sh
     return r;
 }
 
+/* Activation's short way for a triangle the polygon pass drew: its three cache entries into pv
+ * with their attributes, and 1, or 0 when a vertex lies outside the cache band (the general
+ * way then). Its area and extent were tested in the polygon pass. */
+static inline int shade__load_triangle(frame *f, const objstate *o, const shade_mesh *m, const uint16_t *idx, pvert *pv)
+{
+    const vcache *vc = f->vc + o->first_vertex;
+    const vcache *c[3] = {&vc[idx[0]], &vc[idx[1]], &vc[idx[2]]};
+    if (c[0]->x == VC_CLIPPED || c[1]->x == VC_CLIPPED || c[2]->x == VC_CLIPPED)
+        return 0;
+    const int32_t cx = 8 * f->w, cy = 8 * f->h;
+    for (unsigned k = 0; k < 3; k++) {
+        pv[k].x_q4 = cx + c[k]->x, pv[k].y_q4 = cy + c[k]->y, pv[k].z = (uint32_t)c[k]->z << 16;
+        shade__vertex_attrs(f, o, m, idx[k], pv[k].a);
+    }
+    return 1;
+}
+
 /* A mesh all of triangles, its indices three a polygon. */
 static inline int shade__triangle_mesh(const shade_mesh *m)
 {
