@@ -5,9 +5,10 @@
  *   work.c    work-area layout and sizing
  *   vertex.c  vertex pass: eye space, projection, lighting, into the vertex cache
  *   clip.c    polygon assembly from the cache, and clipping in eye space when it must
- *   setup.c   polygon set-up: a triangle's planes, an n-gon's edges
+ *   setup.c   polygon set-up: a triangle's planes, a tiny triangle's pixels, an n-gon's edges
  *   active.c  the active list: records in, stepped and out, scanline by scanline
- *   span.c    one row: every active polygon's spans, one loop per shading mode
+ *   span.c    one row: every active polygon's spans, one loop per shading mode (and the
+ *             shading of a tiny triangle's pixels)
  *   render.c  the frame, from the scene to the sink
  *
  * Formats (see fixed.h for the notation):

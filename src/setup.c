@@ -1,7 +1,8 @@
 /* setup.c - polygon set-up, once per polygon when its top row comes: a triangle's edges and
- * planes, an n-gon's edges, a flat polygon's colour. Every division the raster needs is here:
- * two 32-bit ones per triangle edge for its exact x step, and one reciprocal (recip.h) per
- * triangle or n-gon edge that all its values' gradients or steps multiply by. */
+ * planes, a tiny triangle's pixels, an n-gon's edges, a flat polygon's colour. Every division
+ * the raster needs is here: two 32-bit ones per triangle edge for its exact x step, one
+ * reciprocal (recip.h) per triangle or n-gon edge that all its values' gradients or steps
+ * multiply by, and two 32-bit ones per pixel of a tiny triangle for its weights. */
 #include "frame.h"
 #include "illum.h"
 #include "recip.h"
