@@ -46,6 +46,13 @@ static inline uint64_t recip_umul(uint32_t a, uint32_t b)
  * times the other factor too much. Set-up's factors are often small (screen differences in
  * q28_4 below 2^15): two such multiply in 32 bits, and one such b by a's two halves,
  * (a_hi 2^16 + a_lo) b with a_lo b below 2^31 in magnitude. */
+static inline int64_t recip_smul_halves_full(int32_t a, int32_t b)
+{
+    const uint64_t u = recip_umul_halves((uint32_t)a, (uint32_t)b);
+    const uint32_t hi = (uint32_t)(u >> 32) - (a < 0 ? (uint32_t)b : 0u) - (b < 0 ? (uint32_t)a : 0u);
+    return (int64_t)((uint64_t)hi << 32 | (uint32_t)u);
+}
+
 static inline int64_t recip_smul_halves(int32_t a, int32_t b)
 {
     if ((uint32_t)b + 0x8000u < 0x10000u) {
@@ -54,15 +61,24 @@ static inline int64_t recip_smul_halves(int32_t a, int32_t b)
         const int32_t lo = (int32_t)((uint32_t)a & 0xFFFFu) * b, hi = shade_asr(a, 16) * b;
         return (int64_t)hi * 65536 + lo;
     }
-    const uint64_t u = recip_umul_halves((uint32_t)a, (uint32_t)b);
-    const uint32_t hi = (uint32_t)(u >> 32) - (a < 0 ? (uint32_t)b : 0u) - (b < 0 ? (uint32_t)a : 0u);
-    return (int64_t)((uint64_t)hi << 32 | (uint32_t)u);
+    return recip_smul_halves_full(a, b);
 }
 
 static inline int64_t recip_smul(int32_t a, int32_t b)
 {
 #if defined(__ARM_ARCH_6M__)
     return recip_smul_halves(a, b);
+#else
+    return (int64_t)a * b;
+#endif
+}
+
+/* a b for factors that are seldom small (a vertex's coordinates and its matrix): on an M0 from
+ * the halves without recip_smul_halves's tests for small ones, which would only cost there. */
+static inline int64_t recip_smul_wide(int32_t a, int32_t b)
+{
+#if defined(__ARM_ARCH_6M__)
+    return recip_smul_halves_full(a, b);
 #else
     return (int64_t)a * b;
 #endif

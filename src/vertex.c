@@ -11,6 +11,15 @@
 /* Inline here, where the vertex pass takes it for every vertex; shade__eye_point for the rest. */
 static inline void eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
 {
+    if (o->eye32) { /* the same products from 32-bit elements: a Cortex-M's cheaper multiply */
+        for (int i = 0; i < 3; i++) {
+            const int32_t *m = o->to_eye32[i];
+            const int64_t v = shade_round_shift(recip_smul_wide(m[0], p.x) + recip_smul_wide(m[1], p.y) +
+                                                recip_smul_wide(m[2], p.z), 16) + o->to_eye_q16[i][3];
+            e[i] = shade_sat32(v);
+        }
+        return;
+    }
     for (int i = 0; i < 3; i++) {
         const int64_t *m = o->to_eye_q16[i];
         const int64_t v = shade_round_shift(recip_smul64(m[0], p.x) + recip_smul64(m[1], p.y) + recip_smul64(m[2], p.z), 16) + m[3];
@@ -37,6 +46,13 @@ static void fold_transform(objstate *o, const shade_transform *t, shade_q16 exte
         }
         o->to_eye_q16[i][3] = i == 0 ? t->move.x : i == 1 ? t->move.y : t->move.z;
     }
+    o->eye32 = 1;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+            const int fits = o->to_eye_q16[i][j] >= INT32_MIN && o->to_eye_q16[i][j] <= INT32_MAX;
+            o->eye32 &= (uint8_t)fits;
+            o->to_eye32[i][j] = fits ? (int32_t)o->to_eye_q16[i][j] : 0; /* used only when eye32 */
+        }
 }
 
 /* A rotation's rows are unit and at right angles to within 2^-12: q16_16 sines and cosines

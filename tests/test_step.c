@@ -139,7 +139,7 @@ static void test_mul_halves(void **state)
             fail_msg("%08x x %08x", a, b);
         /* signed factors of every bit length, small negative ones too (the 16-bit short cuts) */
         const int32_t sa = (int32_t)(uint32_t)rnd() / (1 << (rnd() % 31)), sb = (int32_t)(uint32_t)rnd() / (1 << (rnd() % 31));
-        if (recip_smul_halves(sa, sb) != (int64_t)sa * sb)
+        if (recip_smul_halves(sa, sb) != (int64_t)sa * sb || recip_smul_halves_full(sa, sb) != (int64_t)sa * sb)
             fail_msg("%d x %d", sa, sb);
         /* the 64 x 32 form modulo 2^64, for a of every bit length and sign */
         const uint64_t a64 = rnd() >> (rnd() % 64);
