@@ -11,7 +11,9 @@
 /* Inline here, where the vertex pass takes it for every vertex; shade__eye_point for the rest. */
 static inline void eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
 {
-    if (o->eye32) { /* the same products from 32-bit elements: a Cortex-M's cheaper multiply */
+#if defined(__arm__)
+    if (o->eye32) { /* the same products from 32-bit elements: a Cortex-M's cheaper multiply (a
+                       host's 64-bit one costs the same, and the branch would only add) */
         for (int i = 0; i < 3; i++) {
             const int32_t *m = o->to_eye32[i];
             const int64_t v = shade_round_shift(recip_smul_wide(m[0], p.x) + recip_smul_wide(m[1], p.y) +
@@ -20,6 +22,7 @@ static inline void eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
         }
         return;
     }
+#endif
     for (int i = 0; i < 3; i++) {
         const int64_t *m = o->to_eye_q16[i];
         const int64_t v = shade_round_shift(recip_smul64(m[0], p.x) + recip_smul64(m[1], p.y) + recip_smul64(m[2], p.z), 16) + m[3];
