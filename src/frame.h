@@ -181,6 +181,8 @@ typedef struct tri_rec {
     rec_head h;
     pdda left, right;
     int16_t y_switch;      /* from this row the short side is the edge v1 -> v2 (-1: none) */
+    int16_t y_event;       /* the row after which it switches (y_switch - 1) or ends (h.y_last),
+                              whichever comes first: one test a row for both */
     uint8_t short_left;    /* the short side (v0 -> v1 -> v2) is the left edge */
     int32_t x1, y1, x2, y2;/* v1 and v2, for the switch (q28_4) */
     uint32_t z, dzdx, dz_row; /* depth plane, q16_16 of z16: at the first pixel, per pixel, per row */

@@ -129,6 +129,8 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
         shade__pdda_init(shrt, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, row);
         t->y_switch = -1; /* already past it */
     }
+    /* h.y_last is set (active.c) */
+    t->y_event = t->y_switch > 0 && t->y_switch - 1 < t->h.y_last ? (int16_t)(t->y_switch - 1) : t->h.y_last;
 
     /* The planes at the first pixel centre of this row. Offsets from v0 are below 2^19, the
      * gradients of anything on screen far below 2^40, so the products fit in 64 bits; values

@@ -271,12 +271,11 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
 
 /* One row of a triangle with na attributes: the span between its edges from the values where
  * they stand (read straight from the record, so that nothing is held across the pixel loop),
- * then the step down. */
-ALWAYS_INLINE void tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
-                           shade_format fmt, unsigned bpp)
+ * then the step down, and at its event row the switch to the lower short edge or, after its
+ * last row, 1: retire it. */
+ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
+                          shade_format fmt, unsigned bpp)
 {
-    if (y == t->y_switch) /* past the middle vertex: the short side goes on along v1 -> v2 */
-        shade__tri_switch(f, t, y);
     const int32_t first = t->left.p, end = t->right.p;
     const int32_t x1 = end > f->w ? f->w : end;
     uint32_t *a = (uint32_t *)t->attr;
@@ -307,6 +306,13 @@ ALWAYS_INLINE void tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, i
             a[k] += inc[k];
     }
     pdda_step(&t->right);
+    if (y != t->y_event)
+        return 0;
+    if (y == t->h.y_last)
+        return 1; /* done: retire it */
+    shade__tri_switch(f, t, y + 1); /* past the middle vertex: the short side goes on along v1 -> v2 */
+    t->y_event = t->h.y_last;
+    return 0;
 }
 
 /* ---- tiny triangles ----------------------------------------------------------------------- */
@@ -529,9 +535,15 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
     for (uint16_t i = f->head_rec; i != NIL;) {
         rec_head *h = rec_at(f, i);
         const uint16_t next = h->next;
-        if (h->kind == REC_TRI)
-            tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp);
-        else if (h->kind == REC_TINY)
+        if (h->kind == REC_TRI) {
+            if (tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp))
+                shade__retire_rec(f, prev, i);
+            else
+                prev = i;
+            i = next;
+            continue;
+        }
+        if (h->kind == REC_TINY)
             tiny_row(&acc, f->row, f->zrow, (tiny_rec *)h, y, bpp);
         else
             (mode == SHADE_FLAT      ? ngon_row_flat
