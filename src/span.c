@@ -529,11 +529,13 @@ NOINLINE void ngon_row_phong(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ng
 ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, shade_format fmt, unsigned bpp)
 {
     rowacc acc = {f->touch_lo, f->touch_hi, 0, 0, 0};
+    uint8_t *const pool = f->pool; /* the records lie a constant apart (work.c sets f->rec_stride so) */
+    const size_t stride = shade__rec_stride(mode);
     light_cache lc;
     lc.object = -1;
     uint16_t prev = NIL;
     for (uint16_t i = f->head_rec; i != NIL;) {
-        rec_head *h = rec_at(f, i);
+        rec_head *h = (rec_head *)(void *)(pool + stride * i);
         const uint16_t next = h->next;
         if (h->kind == REC_TRI) {
             if (tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp))
