@@ -400,9 +400,18 @@ ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, cons
         dz = (uint32_t)dz64;
         z = (uint32_t)(zl + shade_asr64(dz64 * off_q16, 16));
         UNROLL for (unsigned k = 0; k < na; k++) {
-            const int32_t d = step_span_delta(l->attr[k], r->attr[k], recip);
-            da[k] = (uint32_t)d;
-            a[k] = (uint32_t)step_span_start(l->attr[k], d, off_q16);
+            if (mode == SHADE_GOURAUD) {
+                /* intensities lie in [0, 2^24), so the step and the start fit 32 bits as they
+                 * are (the step is at most the ends' difference, the start between the ends
+                 * but for its rounding): step_span_* without the saturation */
+                const int32_t d = (int32_t)shade_round_shift(((int64_t)r->attr[k] - l->attr[k]) * recip, 30);
+                da[k] = (uint32_t)d;
+                a[k] = (uint32_t)(l->attr[k] + (int32_t)shade_asr64((int64_t)d * off_q16, 16));
+            } else { /* a normal's components may cross from -1 to 1 */
+                const int32_t d = step_span_delta(l->attr[k], r->attr[k], recip);
+                da[k] = (uint32_t)d;
+                a[k] = (uint32_t)step_span_start(l->attr[k], d, off_q16);
+            }
         }
     } else {
         /* narrower than a pixel: at most one pixel, at t = off / w along the span */
