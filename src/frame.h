@@ -190,7 +190,7 @@ typedef struct tri_rec {
 } tri_rec;
 
 /* A tiny triangle, drawn without edges or planes: its covered pixels are found at set-up,
- * exactly by the raster's own rules (tri_covers), and each is shaded there from the plane's
+ * exactly by the raster's own rules (covers_xy), and each is shaded there from the plane's
  * value at its centre. Its rows then only test depth and store. That costs a pixel's
  * shading ahead of its row for a triangle's whole set-up and a span a row saved. */
 typedef struct tiny_rec {
@@ -500,11 +500,6 @@ static inline int32_t side32_xy(int32_t ax, int32_t ay, int32_t bx, int32_t by, 
     return (px - ax) * (by - ay) - (bx - ax) * (py - ay);
 }
 
-static inline int64_t edge_side(const pvert *a, const pvert *b, int32_t px, int32_t py)
-{
-    return side64_xy(a->x_q4, a->y_q4, b->x_q4, b->y_q4, px, py);
-}
-
 static inline int32_t side32(const pvert *a, const pvert *b, int32_t px, int32_t py)
 {
     return side32_xy(a->x_q4, a->y_q4, b->x_q4, b->y_q4, px, py);
@@ -526,16 +521,6 @@ static inline int covers_xy(int wide, int32_t x0, int32_t y0, int32_t x1, int32_
     const int lng_in = wide ? side64_xy(x0, y0, x2, y2, px, py) >= 0 : side32_xy(x0, y0, x2, y2, px, py) >= 0;
     const int shrt_in = wide ? side64_xy(ax, ay, bx, by, px, py) >= 0 : side32_xy(ax, ay, bx, by, px, py) >= 0;
     return short_left ? shrt_in && !lng_in : lng_in && !shrt_in;
-}
-
-static inline int tri_covers(const pvert *v0, const pvert *v1, const pvert *v2, int short_left, int32_t px, int32_t py)
-{
-    return covers_xy(1, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, short_left, px, py);
-}
-
-static inline int tri_covers32(const pvert *v0, const pvert *v1, const pvert *v2, int short_left, int32_t px, int32_t py)
-{
-    return covers_xy(0, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, short_left, px, py);
 }
 
 /* Whether a triangle whose candidate pixel centres (columns c0..c1, rows r0..r1, within the

@@ -187,7 +187,7 @@ void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
 }
 
 /* A tiny triangle's pixels (frame.h, tiny_rec): each candidate centre tested by the raster's
- * rules (tri_covers32's tests), and each covered one shaded at its centre from its
+ * rules (covers_xy's tests in 32 bits), and each covered one shaded at its centre from its
  * barycentric weights, l1 = u / den and l2 = w / den for v1 and v2 in q16: two 32-bit
  * divisions a pixel for all its values (each within 2^-17 of the exact weight, a far smaller
  * error than the output's). */
@@ -210,7 +210,7 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, int32_t c0,
         const int upper = py < v1->y_q4;
         for (int32_t i = c0; i <= c1; i++) {
             const int32_t px = 16 * i + 8;
-            /* tri_covers32, written out to keep its edge values: the long edge v0 -> v2 and
+            /* covers_xy in 32 bits, written out to keep its edge values: the long edge v0 -> v2 and
              * the short side's edge on this row */
             const int32_t lng = side32(v0, v2, px, py), up = side32(v0, v1, px, py);
             const int32_t shrt = upper ? up : side32(v1, v2, px, py);
