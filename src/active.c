@@ -60,11 +60,11 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     rec_head *h = rec_at(f, i);
     h->object = oi;
     h->flat_rgb = f->s->shading == SHADE_FLAT ? shade__flat_colour(f, oi, p) : 0;
-    int32_t c0, c1, r0, r1;
-    if (n == 3 && shade__tiny_centres(f, pv, &c0, &c1, &r0, &r1)) {
+    tri_box b;
+    if (n == 3 && shade__tiny_centres(f, pv, &b)) {
         h->kind = REC_TINY;
-        h->y_last = (int16_t)r1;
-        shade__tiny_setup(f, (tiny_rec *)h, pv, c0, c1, r0, r1);
+        h->y_last = (int16_t)b.r1;
+        shade__tiny_setup(f, (tiny_rec *)h, pv, &b);
         h->next = f->head_rec; /* a pixel or two, depth-tested anyway */
         f->head_rec = i;
         return;

@@ -576,32 +576,65 @@ static inline int tri_covers_any(const pvert *pv, int32_t c0, int32_t c1, int32_
     return tri_covers_any_in(pv, c0, c1, r0, r1, maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT);
 }
 
-/* The rows a drawn triangle (screen vertices in q28_4) covers, and whether it draws anything
- * (its one record): what shade__poly_rows gives for a triangle, on scalars, so that the
- * polygon pass can take it straight from the vertex cache. */
-static inline int32_t tri_rows(const frame *f, int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2,
-                               int32_t *top_out, int32_t *bottom_out)
+/* A triangle's candidate pixel centres within the frame (screen vertices in q28_4): columns
+ * c0..c1, then rows r0..r1, and its extents. The x extent comes first: 0 when no column's
+ * centre lies inside it (common for the tiny triangles of a big mesh seen small), and then
+ * the rest is not found. */
+typedef struct tri_box {
+    int32_t c0, c1, r0, r1;
+    int32_t wx, wy; /* max - min, q28_4 */
+} tri_box;
+
+/* Within TINY_EXTENT pixels each way, so that its edge functions fit 32 bits. */
+static inline int tri_box_small(const tri_box *b)
 {
-    /* the pixel centres (16 i + 8) inside its x extent, then the rows', within the frame:
-     * none is common for the tiny triangles of a big mesh seen small */
+    return b->wx < 16 * TINY_EXTENT && b->wy < 16 * TINY_EXTENT;
+}
+
+static inline int tri_box_of(const frame *f, int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2,
+                             tri_box *b)
+{
     const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
     const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
-    const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1;
-    const int32_t c0 = a < 0 ? 0 : a, c1 = b > f->w - 1 ? f->w - 1 : b;
-    if (c0 > c1)
+    const int32_t a = ceil16(minx - 8), c = ceil16(maxx - 8) - 1;
+    b->c0 = a < 0 ? 0 : a, b->c1 = c > f->w - 1 ? f->w - 1 : c;
+    if (b->c0 > b->c1)
         return 0;
     const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
     const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
-    const int32_t c = first_row(miny), d = last_row(maxy);
-    const int32_t r0 = c < 0 ? 0 : c, r1 = d > f->h - 1 ? f->h - 1 : d;
-    *top_out = r0, *bottom_out = r1;
-    if (r0 > r1)
+    const int32_t r = first_row(miny), d = last_row(maxy);
+    b->r0 = r < 0 ? 0 : r, b->r1 = d > f->h - 1 ? f->h - 1 : d;
+    b->wx = maxx - minx, b->wy = maxy - miny;
+    return 1;
+}
+
+/* The rows a drawn triangle covers, and whether it draws anything (its one record): what
+ * shade__poly_rows gives for a triangle, on scalars, so that the polygon pass can take it
+ * straight from the vertex cache. */
+static inline int32_t tri_rows(const frame *f, int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2,
+                               int32_t *top_out, int32_t *bottom_out)
+{
+    tri_box b;
+    if (!tri_box_of(f, x0, y0, x1, y1, x2, y2, &b))
         return 0;
-    if ((c1 - c0 + 1) * (r1 - r0 + 1) > TINY_CENTRES)
+    *top_out = b.r0, *bottom_out = b.r1;
+    if (b.r0 > b.r1)
+        return 0;
+    if ((b.c1 - b.c0 + 1) * (b.r1 - b.r0 + 1) > TINY_CENTRES)
         return 1;
-    if (maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT) /* the frame cut its candidates down */
-        return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, c0, c1, r0, r1, 1);
-    return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, c0, c1, r0, r1, 0);
+    if (!tri_box_small(&b)) /* the frame cut its candidates down */
+        return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 1);
+    return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 0);
+}
+
+/* A triangle's vertices by y: v[0] the top, v[2] the bottom (ties keep their order). */
+static inline void tri_sort_y(const pvert *pv, const pvert **v0, const pvert **v1, const pvert **v2)
+{
+    const pvert *a = &pv[0], *b = &pv[1], *c = &pv[2], *tmp;
+    if (b->y_q4 < a->y_q4) tmp = a, a = b, b = tmp;
+    if (c->y_q4 < b->y_q4) tmp = b, b = c, c = tmp;
+    if (b->y_q4 < a->y_q4) tmp = a, a = b, b = tmp;
+    *v0 = a, *v1 = b, *v2 = c;
 }
 
 /* The rows a built polygon covers and the records it takes there (0: it draws nothing), for
@@ -646,21 +679,14 @@ static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned
 
 /* Whether assembled triangle pv is tiny (tiny_rec), and if so its candidate centres: columns
  * c0..c1 and rows r0..r1, within the frame. Inline, as activation takes it for every triangle. */
-static inline int shade__tiny_centres(const frame *f, const pvert *pv, int32_t *c0, int32_t *c1, int32_t *r0, int32_t *r1)
+static inline int shade__tiny_centres(const frame *f, const pvert *pv, tri_box *b)
 {
-    const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4, y0 = pv[0].y_q4, y1 = pv[1].y_q4, y2 = pv[2].y_q4;
-    const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
-    const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
-    const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
-    const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
-    if (maxx - minx >= 16 * TINY_EXTENT || maxy - miny >= 16 * TINY_EXTENT)
+    tri_box t;
+    if (!tri_box_of(f, pv[0].x_q4, pv[0].y_q4, pv[1].x_q4, pv[1].y_q4, pv[2].x_q4, pv[2].y_q4, &t) || !tri_box_small(&t) ||
+        t.r0 > t.r1 || (t.c1 - t.c0 + 1) * (t.r1 - t.r0 + 1) > TINY_CENTRES)
         return 0;
-    const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1, c = first_row(miny), d = last_row(maxy);
-    *c0 = a < 0 ? 0 : a;
-    *c1 = b > f->w - 1 ? f->w - 1 : b;
-    *r0 = c < 0 ? 0 : c;
-    *r1 = d > f->h - 1 ? f->h - 1 : d;
-    return *c0 <= *c1 && *r0 <= *r1 && (*c1 - *c0 + 1) * (*r1 - *r0 + 1) <= TINY_CENTRES;
+    *b = t;
+    return 1;
 }
 
 /* setup.c */
@@ -669,7 +695,7 @@ void shade__dda_init(dda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int
 void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);
 void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row);
 void shade__tri_switch(const frame *f, tri_rec *t, int32_t row);
-void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1);
+void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_box *b);
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row);
 
 /* active.c */

@@ -109,11 +109,8 @@ static inline void plane(int64_t a0, int64_t a1, int64_t a2, const int32_t dx[2]
 
 void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
 {
-    /* v0 top, v1 middle, v2 bottom */
-    const pvert *v0 = &pv[0], *v1 = &pv[1], *v2 = &pv[2], *tmp;
-    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
-    if (v2->y_q4 < v1->y_q4) tmp = v1, v1 = v2, v2 = tmp;
-    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
+    const pvert *v0, *v1, *v2; /* top, middle, bottom */
+    tri_sort_y(pv, &v0, &v1, &v2);
     const int32_t dx[2] = {v1->x_q4 - v0->x_q4, v2->x_q4 - v0->x_q4};
     const int32_t dy[2] = {v1->y_q4 - v0->y_q4, v2->y_q4 - v0->y_q4};
     const int64_t den = recip_smul(dx[0], dy[1]) - recip_smul(dx[1], dy[0]); /* never 0 here */
@@ -191,12 +188,11 @@ void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
  * barycentric weights, l1 = u / den and l2 = w / den for v1 and v2 in q16: two 32-bit
  * divisions a pixel for all its values (each within 2^-17 of the exact weight, a far smaller
  * error than the output's). */
-void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, int32_t c0, int32_t c1, int32_t r0, int32_t r1)
+void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_box *b)
 {
-    const pvert *v0 = &pv[0], *v1 = &pv[1], *v2 = &pv[2], *tmp;
-    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
-    if (v2->y_q4 < v1->y_q4) tmp = v1, v1 = v2, v2 = tmp;
-    if (v1->y_q4 < v0->y_q4) tmp = v0, v0 = v1, v1 = tmp;
+    const pvert *v0, *v1, *v2; /* top, middle, bottom */
+    tri_sort_y(pv, &v0, &v1, &v2);
+    const int32_t c0 = b->c0, c1 = b->c1, r0 = b->r0, r1 = b->r1; /* copied: no store below can change them */
     const int32_t den = side32(v0, v2, v1->x_q4, v1->y_q4); /* twice the signed area */
     const int short_left = den < 0;
     const uint32_t uden = (uint32_t)(den < 0 ? -den : den);

@@ -546,21 +546,19 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
     for (uint16_t i = f->head_rec; i != NIL;) {
         rec_head *h = (rec_head *)(void *)(pool + stride * i);
         const uint16_t next = h->next;
+        int done; /* its last row: retire it */
         if (h->kind == REC_TRI) {
-            if (tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp))
-                shade__retire_rec(f, prev, i);
+            done = tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp);
+        } else {
+            if (h->kind == REC_TINY)
+                tiny_row(&acc, f->row, f->zrow, (tiny_rec *)h, y, bpp);
             else
-                prev = i;
-            i = next;
-            continue;
+                (mode == SHADE_FLAT      ? ngon_row_flat
+                 : mode == SHADE_GOURAUD ? ngon_row_gouraud
+                                         : ngon_row_phong)(f, &acc, (ngon_rec *)h, y);
+            done = h->y_last == y;
         }
-        if (h->kind == REC_TINY)
-            tiny_row(&acc, f->row, f->zrow, (tiny_rec *)h, y, bpp);
-        else
-            (mode == SHADE_FLAT      ? ngon_row_flat
-             : mode == SHADE_GOURAUD ? ngon_row_gouraud
-                                     : ngon_row_phong)(f, &acc, (ngon_rec *)h, y);
-        if (h->y_last == y)
+        if (done)
             shade__retire_rec(f, prev, i);
         else
             prev = i;

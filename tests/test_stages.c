@@ -317,15 +317,16 @@ static void test_tiny_setup(void **state)
         }
         const int64_t area2 = (int64_t)(p[1].x_q4 - p[0].x_q4) * (p[2].y_q4 - p[0].y_q4) -
                               (int64_t)(p[2].x_q4 - p[0].x_q4) * (p[1].y_q4 - p[0].y_q4);
-        int32_t c0, c1, r0, r1;
+        tri_box b;
         if (area2 == 0)
             continue;
-        if (!shade__tiny_centres(&f, p, &c0, &c1, &r0, &r1)) {
+        if (!shade__tiny_centres(&f, p, &b)) {
             not_tiny++;
             continue;
         }
+        const int32_t c0 = b.c0, c1 = b.c1, r0 = b.r0, r1 = b.r1;
         assert_true(c0 >= 0 && c1 < 320 && r0 >= 0 && r1 < 240 && (c1 - c0 + 1) * (r1 - r0 + 1) <= TINY_CENTRES);
-        shade__tiny_setup(&f, t, p, c0, c1, r0, r1);
+        shade__tiny_setup(&f, t, p, &b);
         tiny++;
         unsigned k = 0;
         for (int32_t j = r0; j <= r1; j++)
