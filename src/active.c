@@ -59,7 +59,10 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     const uint16_t i = take_rec(f);
     rec_head *h = rec_at(f, i);
     h->object = oi;
-    h->flat_rgb = f->s->shading == SHADE_FLAT ? shade__flat_colour(f, oi, p) : 0;
+    if (f->s->shading == SHADE_FLAT) {
+        const uint32_t rgb = shade__flat_colour(f, oi, p); /* 0x00RRGGBB */
+        shade_pack_pixel(h->flat_px, f->format, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
+    }
     tri_box b;
     if (n == 3 && shade__tiny_centres(f, pv, &b)) {
         h->kind = REC_TINY;

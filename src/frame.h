@@ -166,7 +166,8 @@ typedef struct rec_head {
     uint8_t object;
     uint8_t clamp;        /* Gouraud: a vertex is near 0 or 255, keep spans in range */
     int16_t y_last;       /* last row */
-    uint32_t flat_rgb;    /* flat: the polygon's colour, 0x00RRGGBB */
+    uint8_t flat_px[4];   /* flat: the polygon's pixel as the row holds it (its first bpp bytes),
+                             packed once at activation rather than once a span */
 } rec_head;
 
 /* A triangle. Its intensities (and depth, normals) over the screen are the plane through its

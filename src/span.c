@@ -58,17 +58,16 @@ ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
 
 /* ---- the three span loops: each returns the pixels it covered first ----------------------- */
 
-/* Flat: one colour for the polygon, found at its set-up. */
 /* Each loop comes in two kinds: `tested` compares every pixel with the depth row; untested
  * is for a span that lands where nothing on this row has been drawn yet (the common case for a
  * closed mesh: its spans on a row abut but do not overlap), which needs no test at all. */
 
-/* Flat: one colour for the polygon, found at its set-up. */
-ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz, uint32_t rgb,
+/* Flat: one pixel for the polygon, packed at its activation. */
+ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz, const uint8_t pix[4],
                                  shade_format fmt, unsigned bpp, int tested)
 {
     uint8_t c[3];
-    shade_pack_pixel(c, fmt, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
+    memcpy(c, pix, 3);
     uint16_t c16; /* an RGB565 pixel's two bytes, one halfword store */
     memcpy(&c16, c, 2);
     uint32_t fresh = 0;
@@ -247,8 +246,8 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
     acc->spans++;
     uint32_t fresh;
     if (mode == SHADE_FLAT) {
-        fresh = fresh_row ? flat_loop(px, zr, n, z, dz, h->flat_rgb, fmt, bpp, 0)
-                          : flat_loop(px, zr, n, z, dz, h->flat_rgb, fmt, bpp, 1);
+        fresh = fresh_row ? flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 0)
+                          : flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 1);
     } else if (mode == SHADE_GOURAUD) {
         uint32_t c[3], d[3];
         if (h->clamp) { /* on copies: a may be the record's own values */
@@ -324,7 +323,7 @@ void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint
     _Alignas(4) uint8_t px[4]; /* the pixel stores are aligned ones (frame.h) */
     const shade_format fmt = f->format;
     if (f->s->shading == SHADE_FLAT) {
-        shade_pack_pixel(px, fmt, h->flat_rgb >> 16, (h->flat_rgb >> 8) & 0xFFu, h->flat_rgb & 0xFFu);
+        memcpy(px, h->flat_px, 3);
     } else if (f->s->shading == SHADE_GOURAUD) {
         uint32_t c[3]; /* a centre's value lies between the vertices' but for the rounding */
         UNROLL for (unsigned k = 0; k < 3; k++)
