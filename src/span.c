@@ -95,13 +95,29 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
                                     shade_format fmt, unsigned bpp, int tested)
 {
     uint32_t fresh = 0; /* r, g, b carry half a step (frame.h, HALF_STEP) */
+#if defined(__arm__)
+    /* a pointer into each row, up to the depth row's end: the fewest registers (the M0 has
+     * eight low ones) */
+    for (const uint32_t *const end = zr + n; zr != end; zr++, px += bpp) {
+        const uint32_t old = *zr;
+        if (!tested || z > old) {
+            fresh += tested && old == 0;
+            *zr = z;
+            if (fmt == SHADE_RGB565)
+                put_565(px, r, g, b);
+            else
+                put_pixel(px, fmt, r, g, b);
+        }
+        z += dz, r += dr, g += dg, b += db;
+    }
+#else
     /* counted up from -n to 0 against the span's ends: one index for both rows and no compare
      * (an instruction a pixel less on x86) */
     px += (size_t)n * bpp, zr += n;
     for (intptr_t i = -(intptr_t)n; i < 0; i++) {
         const uint32_t old = zr[i];
         if (!tested || z > old) {
-            fresh += tested ? old == 0 : 1;
+            fresh += tested && old == 0;
             zr[i] = z;
             if (fmt == SHADE_RGB565)
                 put_565(px + 2 * i, r, g, b);
@@ -110,8 +126,26 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
         }
         z += dz, r += dr, g += dg, b += db;
     }
-    return fresh;
+#endif
+    return fresh; /* untested: 0, the caller counts the span's n */
 }
+
+#if defined(__arm__)
+/* Gouraud's RGB565 loops on a Cortex-M, out of line: inlined into the row they share the
+ * registers with the walker, and GCC spills the steps they read every pixel (an M0's loop
+ * took 25 instructions a pixel, on its own 18; an M3's walker spills less). A host's loop
+ * stays inline, where its registers suffice and the call would only add. */
+static __attribute__((noinline)) void g565_fresh(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz,
+                                                 const uint32_t *a, const uint32_t *da)
+{
+    (void)gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], SHADE_RGB565, 2, 0);
+}
+static __attribute__((noinline)) uint32_t g565_tested(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz,
+                                                      const uint32_t *a, const uint32_t *da)
+{
+    return gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], SHADE_RGB565, 2, 1);
+}
+#endif
 
 ALWAYS_INLINE uint32_t phong_fast_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz,
                                        const uint32_t a[6], const uint32_t da[6], const fast_lights *fl,
@@ -258,7 +292,12 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
             }
             a = c, da = d;
         }
-        fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 0)
+#if defined(__arm__)
+        if (fmt == SHADE_RGB565)
+            fresh = fresh_row ? (g565_fresh(px, zr, n, z, dz, a, da), (uint32_t)n) : g565_tested(px, zr, n, z, dz, a, da);
+        else
+#endif
+        fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 0) + (uint32_t)n
                           : gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 1);
     } else {
         fresh = phong_loop(px, zr, n, z, dz, a, da, &f->obj[h->object], h->object, lc, fmt, bpp); /* the test costs little here */
