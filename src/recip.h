@@ -152,9 +152,39 @@ static inline shade_recip recip_mul(shade_recip a, shade_recip b)
     return r;
 }
 
+/* v / 2^k rounded half up, 1 <= k <= 62 and v < 2^63, from v's 32-bit halves: the shift's
+ * result plus the bit below it, (v + 2^(k-1)) >> k = (v >> k) + (v >> (k - 1) & 1). A
+ * Cortex-M shifts 64 bits by a variable count with a branchy sequence of a dozen or more
+ * instructions, twice for the add and the shift (an M0's set-up measured 33 a call), and
+ * this is fewer; a host's 64-bit shift is one instruction. tests/test_step.c holds the two
+ * to each other. */
+static inline uint64_t recip_shr_round_halves(uint64_t v, unsigned k)
+{
+    const uint32_t lo = (uint32_t)v, hi = (uint32_t)(v >> 32);
+    if (k >= 32) {
+        const unsigned s = k - 32; /* the quotient fits 32 bits */
+        return s == 0 ? (uint64_t)hi + (lo >> 31) : (uint64_t)(hi >> s) + (hi >> (s - 1) & 1u);
+    }
+    uint32_t qlo = lo >> k | hi << (32 - k); /* k in [1, 31] */
+    uint32_t qhi = hi >> k;
+    const uint32_t up = lo >> (k - 1) & 1u;
+    qlo += up;
+    qhi += qlo < up;
+    return (uint64_t)qhi << 32 | qlo;
+}
+
+static inline uint64_t recip_shr_round(uint64_t v, unsigned k)
+{
+#if defined(__arm__)
+    return recip_shr_round_halves(v, k);
+#else
+    return (v + (UINT64_C(1) << (k - 1))) >> k;
+#endif
+}
+
 /* n / d rounded to nearest (halves away from zero, up to the last unit), |n| < 2^63, by the
  * reciprocal r of d. */
-static inline int64_t recip_div(int64_t n, shade_recip r)
+static inline __attribute__((always_inline)) int64_t recip_div(int64_t n, shade_recip r)
 {
     const uint64_t a = n < 0 ? 0 - (uint64_t)n : (uint64_t)n;
     /* a m = hi 2^32 + (lo mod 2^32), 95 bits, from two 32 x 32 -> 64-bit products */
@@ -166,7 +196,7 @@ static inline int64_t recip_div(int64_t n, shade_recip r)
     const uint64_t hi = recip_umul((uint32_t)(a >> 32), r.m) + (lo >> 32);
 #endif
     const unsigned k = r.sh - 32; /* the quotient is hi / 2^k, to within a unit */
-    const uint64_t q = k == 0 ? hi + ((uint32_t)lo >> 31) : (hi + (UINT64_C(1) << (k - 1))) >> k;
+    const uint64_t q = k == 0 ? hi + ((uint32_t)lo >> 31) : recip_shr_round(hi, k);
     return n < 0 ? -(int64_t)q : (int64_t)q;
 }
 

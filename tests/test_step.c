@@ -120,7 +120,8 @@ static void test_span_drift(void **state)
 /* Division by a reciprocal (recip.h) against the exact quotient rounded to nearest: within a
  * unit plus 2^-29 of the quotient, for divisors of every size up to 2^62. */
 /* The Cortex-M0's inline 32 x 32 -> 64 and 64 x 32 products (recip.h) against the plain ones:
- * the corners of the ranges and four million random pairs, of every bit length. */
+ * the corners of the ranges and four million random pairs, of every bit length; and the
+ * Cortex-M's rounding shift from 32-bit halves against the 64-bit one. */
 static void test_mul_halves(void **state)
 {
     (void)state;
@@ -146,6 +147,23 @@ static void test_mul_halves(void **state)
         const uint64_t want = a64 * (uint64_t)(int64_t)(int32_t)b;
         if ((uint64_t)recip_smul64_m0((int64_t)a64, (int32_t)b) != want)
             fail_msg("%016llx x %08x", (unsigned long long)a64, b);
+    }
+    /* the rounding shift from 32-bit halves against the 64-bit one: every count, v of every
+     * bit length below 2^63, and the values around each carry */
+    for (unsigned k = 1; k <= 62; k++) {
+        for (int trial = 0; trial < 20000; trial++) {
+            uint64_t v = (rnd() >> 1) >> (rnd() % 63);
+            if (trial % 4 == 0) /* just below and at a half: the rounding's carry */
+                v = (((v >> k) << k | (UINT64_C(1) << (k - 1))) - (uint64_t)(trial % 8 == 0)) & INT64_MAX;
+            if (recip_shr_round_halves(v, k) != (v + (UINT64_C(1) << (k - 1))) >> k)
+                fail_msg("%016llx >> %u", (unsigned long long)v, k);
+        }
+        const uint64_t top = INT64_MAX - (UINT64_C(1) << (k - 1)); /* the largest v whose add fits */
+        assert_true(recip_shr_round_halves(top, k) == (top + (UINT64_C(1) << (k - 1))) >> k);
+        assert_true(recip_shr_round_halves(0, k) == 0);
+        /* the round's carry out of the low half: 32 ones from bit k, and the bit below set */
+        const uint64_t ones = ((UINT64_C(0xFFFFFFFF) << k) | (UINT64_C(1) << (k - 1))) & INT64_MAX;
+        assert_true(recip_shr_round_halves(ones, k) == (ones + (UINT64_C(1) << (k - 1))) >> k);
     }
     static const uint64_t edge64[] = {0, 1, 0xFFFFFFFFu, UINT64_C(0x100000000), UINT64_C(0x7FFFFFFFFFFFFFFF),
                                       UINT64_C(0x8000000000000000), UINT64_C(0xFFFFFFFFFFFFFFFF)};
