@@ -128,17 +128,28 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
     }
 }
 
-#if defined(__arm__)
-/* n words of v from p (row_u32: the pixel row too), eight stores a step with one branch,
- * where newlib's memset takes more for its byte and alignment cases (measured under QEMU
- * -icount: the M3 sphere's Gouraud frame 58.4 -> 57.7 instructions a covered pixel). */
+#if defined(__arm__) && defined(__thumb__)
+/* n words of v from p (row_u32: the pixel row too), eight a step as two store-multiples of
+ * four registers holding v: the one piece of assembly in the library, because GCC makes eight
+ * single stores of a C loop (eleven instructions for eight words with the loop, where this
+ * takes five) and newlib's memset takes more for its byte and alignment cases. STMIA with
+ * four low registers and write-back is Thumb-1, so the M0 runs it too. Measured under QEMU
+ * -icount: see the commit that brought it. */
 static void fill_words(uint8_t *p, uint32_t n, uint32_t v)
 {
     row_u32 *w = (row_u32 *)(void *)p;
-    for (; n >= 8; n -= 8, w += 8)
-        w[0] = v, w[1] = v, w[2] = v, w[3] = v, w[4] = v, w[5] = v, w[6] = v, w[7] = v;
-    for (; n; n--)
-        *w++ = v;
+    register uint32_t a __asm__("r3") = v, b __asm__("r4") = v, c __asm__("r5") = v, d __asm__("r6") = v;
+    for (; n >= 8; n -= 8)
+        __asm__ volatile("stmia %0!, {%1, %2, %3, %4}\n\tstmia %0!, {%1, %2, %3, %4}"
+                         : "+l"(w)
+                         : "l"(a), "l"(b), "l"(c), "l"(d)
+                         : "memory");
+    if (n & 4) /* the rest by its bits (a loop of single stores GCC would make a memset call) */
+        __asm__ volatile("stmia %0!, {%1, %2, %3, %4}" : "+l"(w) : "l"(a), "l"(b), "l"(c), "l"(d) : "memory");
+    if (n & 2)
+        __asm__ volatile("stmia %0!, {%1, %2}" : "+l"(w) : "l"(a), "l"(b) : "memory");
+    if (n & 1)
+        *w = v;
 }
 #define CLEAR_WORDS(p, n, v) fill_words((uint8_t *)(void *)(p), (n), (v))
 #else /* a host's memset is the fastest there is */
