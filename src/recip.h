@@ -184,7 +184,12 @@ static inline uint64_t recip_shr_round(uint64_t v, unsigned k)
 
 /* n / d rounded to nearest (halves away from zero, up to the last unit), |n| < 2^63, by the
  * reciprocal r of d. */
-static inline __attribute__((always_inline)) int64_t recip_div(int64_t n, shade_recip r)
+#if defined(__arm__) /* a call per quotient costs a Cortex-M more than its code (GCC would not inline it) */
+#define RECIP_DIV_INLINE static inline __attribute__((always_inline))
+#else
+#define RECIP_DIV_INLINE static inline
+#endif
+RECIP_DIV_INLINE int64_t recip_div(int64_t n, shade_recip r)
 {
     const uint64_t a = n < 0 ? 0 - (uint64_t)n : (uint64_t)n;
     /* a m = hi 2^32 + (lo mod 2^32), 95 bits, from two 32 x 32 -> 64-bit products */
