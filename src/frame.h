@@ -175,9 +175,9 @@ typedef struct rec_head {
  * scanline gives. The values stand at the left edge's first pixel of the current row and step
  * by constant increments, TinyGL's way: per pixel by dx; per row by dy plus dx times the left
  * edge's move, which is its floor step or one pixel more (the pdda's carry), so a row adds one
- * of two increments and multiplies nothing. attr[] holds nattr values, then their dx, then
- * their row increments for the floor step (dy + dx step); the depth plane likewise. All of it
- * wraps modulo 2^32, so the values are exactly the plane's at every pixel inside. */
+ * of two increments and multiplies nothing. v[] holds the values (depth first), then their
+ * dx, then their row increments for the floor step (dy + dx step). All of it wraps modulo
+ * 2^32, so the values are exactly the plane's at every pixel inside. */
 typedef struct tri_rec {
     rec_head h;
     pdda left, right;
@@ -186,9 +186,14 @@ typedef struct tri_rec {
                               whichever comes first: one test a row for both */
     uint8_t short_left;    /* the short side (v0 -> v1 -> v2) is the left edge */
     int32_t x1, y1, x2, y2;/* v1 and v2, for the switch (q28_4) */
-    uint32_t z, dzdx, dz_row; /* depth plane, q16_16 of z16: at the first pixel, per pixel, per row */
-    int32_t attr[];
+    uint32_t v[];          /* TRI_VALS(nattr) values, depth (q16_16 of z16) first, then the
+                              mode's attributes: at the first pixel; then their steps per pixel
+                              (from TRI_VALS); then their row increments (from 2 TRI_VALS) */
 } tri_rec;
+
+/* A triangle's values: its depth and its attributes, one array, so that a span loop takes
+ * them (and their steps after them) by one pointer. */
+#define TRI_VALS(nattr) ((nattr) + 1u)
 
 /* A tiny triangle, drawn without edges or planes: its covered pixels are found at set-up,
  * exactly by the raster's own rules (covers_xy), and each is shaded there from the plane's
@@ -324,7 +329,7 @@ static inline unsigned shade__attrs_for(shade_shading m)
 static inline size_t shade__rec_stride(shade_shading m)
 {
     const size_t n = shade__attrs_for(m);
-    const size_t tri = sizeof(tri_rec) + 3 * sizeof(int32_t) * n;
+    const size_t tri = sizeof(tri_rec) + 3 * sizeof(uint32_t) * TRI_VALS(n);
     const size_t edge = sizeof(nedge_rec) + 2 * sizeof(int32_t) * n;
     size_t big = tri > edge ? tri : edge;
     big = big > sizeof(tiny_rec) ? big : sizeof(tiny_rec);

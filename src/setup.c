@@ -139,21 +139,19 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     uint8_t cut = 0;
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
     const int neg = den < 0;
-    plane(v0->z, v1->z, v2->z, dx, dy, rd, neg, &gx, &gy, &cut);
-    t->dzdx = (uint32_t)gx;
-    t->dz_row = (uint32_t)gy + (uint32_t)gx * step;
-    t->z = (uint32_t)((int64_t)v0->z + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
-    const unsigned na = f->nattr;
-    for (unsigned k = 0; k < na; k++) {
-        plane(v0->a[k], v1->a[k], v2->a[k], dx, dy, rd, neg, &gx, &gy, &cut);
-        t->attr[na + k] = (int32_t)(uint32_t)gx;
-        t->attr[2 * na + k] = (int32_t)((uint32_t)gy + (uint32_t)gx * step);
-        t->attr[k] = (int32_t)(uint32_t)((int64_t)v0->a[k] + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
+    const unsigned nv = TRI_VALS(f->nattr);
+    for (unsigned k = 0; k < nv; k++) { /* depth, then the attributes */
+        const int64_t a0 = k ? (int64_t)v0->a[k - 1] : (int64_t)v0->z, a1 = k ? (int64_t)v1->a[k - 1] : (int64_t)v1->z,
+                      a2 = k ? (int64_t)v2->a[k - 1] : (int64_t)v2->z;
+        plane(a0, a1, a2, dx, dy, rd, neg, &gx, &gy, &cut);
+        t->v[nv + k] = (uint32_t)gx;
+        t->v[2 * nv + k] = (uint32_t)gy + (uint32_t)gx * step;
+        t->v[k] = (uint32_t)(a0 + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
     }
     t->h.clamp = cut;
     if (f->s->shading == SHADE_GOURAUD)
         for (unsigned c = 0; c < 3; c++) {
-            t->attr[c] = (int32_t)((uint32_t)t->attr[c] + HALF_STEP);
+            t->v[1 + c] += HALF_STEP;
             /* outside [CLAMP_MARGIN, max - CLAMP_MARGIN], one unsigned compare each */
             const uint32_t span = (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
             t->h.clamp |= (uint32_t)(pv[0].a[c] - CLAMP_MARGIN) > span || (uint32_t)(pv[1].a[c] - CLAMP_MARGIN) > span ||
@@ -173,13 +171,11 @@ void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
     const int32_t p_old = t->left.p, step_old = t->left.step;
     shade__pdda_init(&t->left, t->x1, t->y1, t->x2, t->y2, row);
     const uint32_t moved = (uint32_t)(t->left.p - p_old), restep = (uint32_t)(t->left.step - step_old);
-    const unsigned na = f->nattr;
-    uint32_t *a = (uint32_t *)t->attr;
-    t->z += t->dzdx * moved;
-    t->dz_row += t->dzdx * restep;
-    for (unsigned k = 0; k < na; k++) {
-        a[k] += a[na + k] * moved;
-        a[2 * na + k] += a[na + k] * restep;
+    const unsigned nv = TRI_VALS(f->nattr);
+    uint32_t *v = t->v;
+    for (unsigned k = 0; k < nv; k++) {
+        v[k] += v[nv + k] * moved;
+        v[2 * nv + k] += v[nv + k] * restep;
     }
 }
 

@@ -135,15 +135,15 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
  * registers with the walker, and GCC spills the steps they read every pixel (an M0's loop
  * took 25 instructions a pixel, on its own 18; an M3's walker spills less). A host's loop
  * stays inline, where its registers suffice and the call would only add. */
-static __attribute__((noinline)) void g565_fresh(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz,
-                                                 const uint32_t *a, const uint32_t *da)
+/* v: depth and the three intensities, then their steps (TRI_VALS): four arguments, all in
+ * registers */
+static __attribute__((noinline)) void g565_fresh(uint8_t *px, uint32_t *zr, int32_t n, const uint32_t *v)
 {
-    (void)gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], SHADE_RGB565, 2, 0);
+    (void)gouraud_loop(px, zr, n, v[0], v[4], v[1], v[2], v[3], v[5], v[6], v[7], SHADE_RGB565, 2, 0);
 }
-static __attribute__((noinline)) uint32_t g565_tested(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz,
-                                                      const uint32_t *a, const uint32_t *da)
+static __attribute__((noinline)) uint32_t g565_tested(uint8_t *px, uint32_t *zr, int32_t n, const uint32_t *v)
 {
-    return gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], SHADE_RGB565, 2, 1);
+    return gouraud_loop(px, zr, n, v[0], v[4], v[1], v[2], v[3], v[5], v[6], v[7], SHADE_RGB565, 2, 1);
 }
 #endif
 
@@ -266,11 +266,14 @@ static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
     *da = n > 1 ? (uint32_t)(int32_t)((a1 - a0) / (n - 1)) : 0; /* rare: only when an end strayed */
 }
 
-/* One span of the scene's mode in format fmt: a[] and da[] hold the mode's values. A span
- * outside the hull of what this row has drawn so far takes its mode's untested loop. */
-ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n, uint32_t z, uint32_t dz,
-                        const uint32_t *a, const uint32_t *da, shade_shading mode, shade_format fmt, unsigned bpp)
+/* One span of the scene's mode in format fmt: v[] holds the depth and the mode's values at
+ * its first pixel, then their steps (frame.h, TRI_VALS). A span outside the hull of what this
+ * row has drawn so far takes its mode's untested loop. */
+ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
+                        const uint32_t *v, shade_shading mode, shade_format fmt, unsigned bpp)
 {
+    const unsigned nv = TRI_VALS(shade__attrs_for(mode));
+    const uint32_t z = v[0], dz = v[nv], *a = v + 1, *da = v + nv + 1;
     uint8_t *px = f->row + (size_t)x * bpp;
     uint32_t *zr = f->zrow + x;
     const int fresh_row = x >= acc->hi || x + n <= acc->lo;
@@ -283,18 +286,19 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
         fresh = fresh_row ? flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 0)
                           : flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 1);
     } else if (mode == SHADE_GOURAUD) {
-        uint32_t c[3], d[3];
-        if (h->clamp) { /* on copies: a may be the record's own values */
+        uint32_t c[2 * TRI_VALS(3)];
+        if (h->clamp) { /* on copies: v may be the record's own values */
+            c[0] = z, c[4] = dz;
             for (unsigned k = 0; k < 3; k++) {
-                c[k] = a[k] - HALF_STEP, d[k] = da[k];
-                keep_in_range(&c[k], &d[k], n, f->chan_max[k]);
-                c[k] += HALF_STEP;
+                c[1 + k] = a[k] - HALF_STEP, c[5 + k] = da[k];
+                keep_in_range(&c[1 + k], &c[5 + k], n, f->chan_max[k]);
+                c[1 + k] += HALF_STEP;
             }
-            a = c, da = d;
+            v = c, a = c + 1, da = c + 5;
         }
 #if defined(__arm__)
         if (fmt == SHADE_RGB565)
-            fresh = fresh_row ? (g565_fresh(px, zr, n, z, dz, a, da), (uint32_t)n) : g565_tested(px, zr, n, z, dz, a, da);
+            fresh = fresh_row ? (g565_fresh(px, zr, n, v), (uint32_t)n) : g565_tested(px, zr, n, v);
         else
 #endif
         fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 0) + (uint32_t)n
@@ -316,32 +320,31 @@ ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, in
 {
     const int32_t first = t->left.p, end = t->right.p;
     const int32_t x1 = end > f->w ? f->w : end;
-    uint32_t *a = (uint32_t *)t->attr;
-    const uint32_t *gx = a + na;
+    const unsigned nv = TRI_VALS(na);
+    uint32_t *v = t->v;
+    const uint32_t *gx = v + nv;
     if (first >= 0 && first < x1) {
-        fill(f, acc, lc, &t->h, first, x1 - first, t->z, t->dzdx, a, gx, mode, fmt, bpp);
+        fill(f, acc, lc, &t->h, first, x1 - first, v, mode, fmt, bpp);
     } else if (first < x1 && x1 > 0) { /* cut off at the frame's left: the values at pixel 0 */
         const uint32_t in = (uint32_t)-first;
-        uint32_t v[MAX_ATTRS];
-        UNROLL for (unsigned k = 0; k < na; k++)
-            v[k] = a[k] + gx[k] * in;
-        fill(f, acc, lc, &t->h, 0, x1, t->z + t->dzdx * in, t->dzdx, v, gx, mode, fmt, bpp);
+        uint32_t c[2 * TRI_VALS(MAX_ATTRS)];
+        UNROLL for (unsigned k = 0; k < nv; k++)
+            c[k] = v[k] + gx[k] * in, c[nv + k] = gx[k];
+        fill(f, acc, lc, &t->h, 0, x1, c, mode, fmt, bpp);
     }
     /* down a row: the left edge moves by its floor step, or one pixel more, the values with it */
     pdda *l = &t->left;
-    const uint32_t *inc = a + 2 * na;
+    const uint32_t *inc = v + 2 * nv;
     l->p += l->step;
     l->e += l->estep;
     if (l->e >= l->den) {
         l->e -= l->den;
         l->p++;
-        t->z += t->dz_row + t->dzdx;
-        UNROLL for (unsigned k = 0; k < na; k++)
-            a[k] += inc[k] + gx[k];
+        UNROLL for (unsigned k = 0; k < nv; k++)
+            v[k] += inc[k] + gx[k];
     } else {
-        t->z += t->dz_row;
-        UNROLL for (unsigned k = 0; k < na; k++)
-            a[k] += inc[k];
+        UNROLL for (unsigned k = 0; k < nv; k++)
+            v[k] += inc[k];
     }
     pdda_step(&t->right);
     if (y != t->y_event)
@@ -431,7 +434,10 @@ ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, cons
     w_q16 = w_q16 < 0 ? 0 : w_q16;
     off_q16 = off_q16 < 0 ? 0 : off_q16 > w_q16 ? w_q16 : off_q16;
     const int64_t zl = l->z, zr = r->z;
-    uint32_t z, dz, a[MAX_ATTRS], da[MAX_ATTRS];
+    uint32_t vals[2 * TRI_VALS(MAX_ATTRS)]; /* fill's form: depth and values, then their steps */
+    const unsigned nv = TRI_VALS(na);
+    uint32_t *const a = vals + 1, *const da = vals + nv + 1;
+    uint32_t z, dz;
     if (w_q16 >= SHADE_ONE_Q16) {
         const int64_t recip = step_span_recip(w_q16);
         const int64_t dz64 = shade_round_shift((zr - zl) * recip, 30); /* |dz| < 2^32 */
@@ -464,12 +470,13 @@ ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, cons
     if (mode == SHADE_GOURAUD) /* what the span loop takes (frame.h) */
         UNROLL for (unsigned k = 0; k < na; k++)
             a[k] += HALF_STEP;
+    vals[0] = z, vals[nv] = dz;
     light_cache lc;
     lc.object = -1;
     switch (f->format) { /* n-gons are the rarer path: the format is looked up per span */
-    case SHADE_GRAY8: fill(f, acc, &lc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_GRAY8, 1); break;
-    case SHADE_RGB565: fill(f, acc, &lc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB565, 2); break;
-    default: fill(f, acc, &lc, &g->h, x0, x1 - x0, z, dz, a, da, mode, SHADE_RGB888, 3); break;
+    case SHADE_GRAY8: fill(f, acc, &lc, &g->h, x0, x1 - x0, vals, mode, SHADE_GRAY8, 1); break;
+    case SHADE_RGB565: fill(f, acc, &lc, &g->h, x0, x1 - x0, vals, mode, SHADE_RGB565, 2); break;
+    default: fill(f, acc, &lc, &g->h, x0, x1 - x0, vals, mode, SHADE_RGB888, 3); break;
     }
 }
 

@@ -148,7 +148,7 @@ static void test_triangle_setup(void **state)
         for (int a = 0; a < 3; a++) {
             const double want = plane_at(v, a, cx, yc);
             /* values wrap like the stepping; the plane at an off-triangle centre may be out of range */
-            const double got = (double)(int32_t)((uint32_t)t->attr[a] - HALF_STEP); /* Gouraud's half step */
+            const double got = (double)(int32_t)(t->v[1 + (unsigned)a] - HALF_STEP); /* Gouraud's half step */
             if (want > INT32_MIN && want < INT32_MAX)
                 worst = fmax(worst, fabs(got - want) / 65536.0);
             const double gx = plane_at(v, a, 16, 0) - plane_at(v, a, 0, 0);
@@ -156,11 +156,11 @@ static void test_triangle_setup(void **state)
             /* the gradients come from a reciprocal of the area (recip.h): rounded to nearest to
              * within a unit and 2^-29 of themselves */
             if (fabs(gx) < 1e9 && fabs(gy) < 1e9) {
-                assert_true(fabs((int32_t)t->attr[3 + a] - gx) <= 1.5 + fabs(gx) * 0x1p-29);
+                assert_true(fabs((int32_t)t->v[TRI_VALS(3) + 1 + (unsigned)a] - gx) <= 1.5 + fabs(gx) * 0x1p-29);
                 /* per row: dy, and dx for each pixel of the left edge's floor step */
                 const double inc = gy + gx * t->left.step;
                 if (fabs(inc) < 1e9)
-                    assert_true(fabs((int32_t)t->attr[6 + a] - inc) <= 1.5 * (1 + fabs((double)t->left.step)) + fabs(inc) * 0x1p-28);
+                    assert_true(fabs((int32_t)t->v[2 * TRI_VALS(3) + 1 + (unsigned)a] - inc) <= 1.5 * (1 + fabs((double)t->left.step)) + fabs(inc) * 0x1p-28);
             }
         }
     }
