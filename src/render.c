@@ -134,7 +134,8 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
  * single stores of a C loop (eleven instructions for eight words with the loop, where this
  * takes five) and newlib's memset takes more for its byte and alignment cases. STMIA with
  * four low registers and write-back is Thumb-1, so the M0 runs it too. Measured under QEMU
- * -icount: see the commit that brought it. */
+ * -icount: the M3 sphere's Gouraud frame 53.6 -> 52.2 instructions a covered pixel, the M0's
+ * 105.1 -> 103.6. */
 static void fill_words(uint8_t *p, uint32_t n, uint32_t v)
 {
     row_u32 *w = (row_u32 *)(void *)p;

@@ -56,7 +56,8 @@ ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
     store_565(px, (uint16_t)word_565(r, g, b));
 }
 
-/* ---- the three span loops: each returns the pixels it covered first ----------------------- */
+/* ---- the three span loops: each returns the pixels it covered first (Gouraud's untested
+ * one 0: its caller counts the span's) ------------------------------------------------------ */
 
 /* Each loop comes in two kinds: `tested` compares every pixel with the depth row; untested
  * is for a span that lands where nothing on this row has been drawn yet (the common case for a
@@ -134,9 +135,8 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
 /* Gouraud's RGB565 loops on a Cortex-M, out of line: inlined into the row they share the
  * registers with the walker, and GCC spills the steps they read every pixel (an M0's loop
  * took 25 instructions a pixel, on its own 18; an M3's walker spills less). A host's loop
- * stays inline, where its registers suffice and the call would only add. */
-/* v: depth and the three intensities, then their steps (TRI_VALS): four arguments, all in
- * registers */
+ * stays inline, where its registers suffice and the call would only add. v: the depth and
+ * the three intensities, then their steps (TRI_VALS), so the four arguments are registers. */
 static __attribute__((noinline)) void g565_fresh(uint8_t *px, uint32_t *zr, int32_t n, const uint32_t *v)
 {
     (void)gouraud_loop(px, zr, n, v[0], v[4], v[1], v[2], v[3], v[5], v[6], v[7], SHADE_RGB565, 2, 0);
