@@ -109,10 +109,28 @@ typedef struct shade_recip {
     unsigned sh; /* and its scale, in [32, 94]: 1/d = m / 2^sh */
 } shade_recip;
 
+/* Leading zeros of w > 0 by halving the word that holds the top bit. A Cortex-M0 has no CLZ:
+ * GCC's builtin is two library calls there (__clzdi2, __clzsi2), and this is fewer
+ * instructions. tests/test_step.c holds it to the builtin. */
+static inline unsigned recip_clz64_halving(uint64_t w)
+{
+    uint32_t x = (uint32_t)(w >> 32);
+    unsigned n = 0;
+    if (!x)
+        x = (uint32_t)w, n = 32;
+    if (!(x >> 16)) x <<= 16, n += 16;
+    if (!(x >> 24)) x <<= 8, n += 8;
+    if (!(x >> 28)) x <<= 4, n += 4;
+    if (!(x >> 30)) x <<= 2, n += 2;
+    return n + !(x >> 31);
+}
+
 /* Leading zeros of w > 0. */
 static inline unsigned recip_clz64(uint64_t w)
 {
-#if defined(__GNUC__)
+#if defined(__ARM_ARCH_6M__)
+    return recip_clz64_halving(w);
+#elif defined(__GNUC__)
     return (unsigned)__builtin_clzll(w);
 #else
     unsigned n = 0;

@@ -97,8 +97,21 @@ static inline void plane(int64_t a0, int64_t a1, int64_t a2, const int32_t dx[2]
                   int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
 {
     const int64_t d1 = a1 - a0, d2 = a2 - a0; /* each below 2^33, so the numerators below 2^56 */
-    const int64_t nx = (recip_smul64(d1, dy[1]) - recip_smul64(d2, dy[0])) * 16;
-    const int64_t ny = (recip_smul64(d2, dx[0]) - recip_smul64(d1, dx[1])) * 16;
+    int64_t nx, ny;
+#if defined(__ARM_ARCH_6M__)
+    if ((((uint64_t)d1 | (uint64_t)d2) & 0xFFFFu) == 0) {
+        /* whole steps of 2^16, as depth's are (a vertex's z16 in q16_16): the products of
+         * d / 2^16, which fits 32 bits, and then times 2^16, the same values without the
+         * M0's library call for a 64 x 32-bit product */
+        const int64_t e1 = shade_asr64(d1, 16), e2 = shade_asr64(d2, 16);
+        nx = (recip_smul64(e1, dy[1]) - recip_smul64(e2, dy[0])) * (16 * 65536);
+        ny = (recip_smul64(e2, dx[0]) - recip_smul64(e1, dx[1])) * (16 * 65536);
+    } else
+#endif
+    {
+        nx = (recip_smul64(d1, dy[1]) - recip_smul64(d2, dy[0])) * 16;
+        ny = (recip_smul64(d2, dx[0]) - recip_smul64(d1, dx[1])) * 16;
+    }
     *gx = clamp_grad(recip_div(neg ? -nx : nx, rd), cut);
     *gy = clamp_grad(recip_div(neg ? -ny : ny, rd), cut);
 }

@@ -120,8 +120,9 @@ static void test_span_drift(void **state)
 /* Division by a reciprocal (recip.h) against the exact quotient rounded to nearest: within a
  * unit plus 2^-29 of the quotient, for divisors of every size up to 2^62. */
 /* The Cortex-M0's inline 32 x 32 -> 64 and 64 x 32 products (recip.h) against the plain ones:
- * the corners of the ranges and four million random pairs, of every bit length; and the
- * Cortex-M's rounding shift from 32-bit halves against the 64-bit one. */
+ * the corners of the ranges and four million random pairs, of every bit length; the
+ * Cortex-M's rounding shift from 32-bit halves against the 64-bit one; the M0's leading-zero
+ * count against the builtin. */
 static void test_mul_halves(void **state)
 {
     (void)state;
@@ -165,6 +166,13 @@ static void test_mul_halves(void **state)
         const uint64_t ones = ((UINT64_C(0xFFFFFFFF) << k) | (UINT64_C(1) << (k - 1))) & INT64_MAX;
         assert_true(recip_shr_round_halves(ones, k) == (ones + (UINT64_C(1) << (k - 1))) >> k);
     }
+    /* the M0's leading-zero count against the builtin: every bit length, each with random bits below */
+    for (unsigned bit = 0; bit < 64; bit++)
+        for (int trial = 0; trial < 1000; trial++) {
+            const uint64_t below = bit ? rnd() & ((UINT64_C(1) << bit) - 1) : 0, w = UINT64_C(1) << bit | below;
+            if (recip_clz64_halving(w) != (unsigned)__builtin_clzll(w))
+                fail_msg("clz %016llx", (unsigned long long)w);
+        }
     static const uint64_t edge64[] = {0, 1, 0xFFFFFFFFu, UINT64_C(0x100000000), UINT64_C(0x7FFFFFFFFFFFFFFF),
                                       UINT64_C(0x8000000000000000), UINT64_C(0xFFFFFFFFFFFFFFFF)};
     for (size_t i = 0; i < sizeof edge64 / sizeof edge64[0]; i++)
