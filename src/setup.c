@@ -192,6 +192,12 @@ void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
     }
 }
 
+/* a0 + (a1 - a0) l1 + (a2 - a0) l2 for q16 weights, rounded */
+static inline int64_t bary_q16(int64_t a0, int64_t a1, int64_t a2, uint32_t l1, uint32_t l2)
+{
+    return a0 + shade_asr64((a1 - a0) * l1 + (a2 - a0) * l2 + 32768, 16);
+}
+
 /* A tiny triangle's pixels (frame.h, tiny_rec): each candidate centre tested by the raster's
  * rules (covers_xy's tests in 32 bits), and each covered one shaded at its centre from its
  * barycentric weights, l1 = u / den and l2 = w / den for v1 and v2 in q16: two 32-bit
@@ -227,10 +233,8 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_b
             const uint32_t l2 = ((uint32_t)(den < 0 ? -w : w) * 65536u + uden / 2) / uden;
             int32_t a[MAX_ATTRS];
             for (unsigned k = 0; k < na; k++)
-                a[k] = (int32_t)(v0->a[k] + shade_asr64(((int64_t)v1->a[k] - v0->a[k]) * l1 +
-                                                        ((int64_t)v2->a[k] - v0->a[k]) * l2 + 32768, 16));
-            t->z[n] = (uint32_t)((int64_t)v0->z + shade_asr64(((int64_t)v1->z - v0->z) * l1 +
-                                                              ((int64_t)v2->z - v0->z) * l2 + 32768, 16));
+                a[k] = (int32_t)bary_q16(v0->a[k], v1->a[k], v2->a[k], l1, l2);
+            t->z[n] = (uint32_t)bary_q16(v0->z, v1->z, v2->z, l1, l2);
             t->x[n] = (int16_t)i;
             t->dy[n] = (uint8_t)(j - r0);
             shade__tiny_shade(f, &t->h, a, t->px[n]);

@@ -139,11 +139,13 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
  * the three intensities, then their steps (TRI_VALS), so the four arguments are registers. */
 static __attribute__((noinline)) void g565_fresh(uint8_t *px, uint32_t *zr, int32_t n, const uint32_t *v)
 {
-    (void)gouraud_loop(px, zr, n, v[0], v[4], v[1], v[2], v[3], v[5], v[6], v[7], SHADE_RGB565, 2, 0);
+    const uint32_t *d = v + TRI_VALS(3);
+    (void)gouraud_loop(px, zr, n, v[0], d[0], v[1], v[2], v[3], d[1], d[2], d[3], SHADE_RGB565, 2, 0);
 }
 static __attribute__((noinline)) uint32_t g565_tested(uint8_t *px, uint32_t *zr, int32_t n, const uint32_t *v)
 {
-    return gouraud_loop(px, zr, n, v[0], v[4], v[1], v[2], v[3], v[5], v[6], v[7], SHADE_RGB565, 2, 1);
+    const uint32_t *d = v + TRI_VALS(3);
+    return gouraud_loop(px, zr, n, v[0], d[0], v[1], v[2], v[3], d[1], d[2], d[3], SHADE_RGB565, 2, 1);
 }
 #endif
 
@@ -288,13 +290,14 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
     } else if (mode == SHADE_GOURAUD) {
         uint32_t c[2 * TRI_VALS(3)];
         if (h->clamp) { /* on copies: v may be the record's own values */
-            c[0] = z, c[4] = dz;
+            uint32_t *const ca = c + 1, *const cd = c + nv + 1;
+            c[0] = z, c[nv] = dz;
             for (unsigned k = 0; k < 3; k++) {
-                c[1 + k] = a[k] - HALF_STEP, c[5 + k] = da[k];
-                keep_in_range(&c[1 + k], &c[5 + k], n, f->chan_max[k]);
-                c[1 + k] += HALF_STEP;
+                ca[k] = a[k] - HALF_STEP, cd[k] = da[k];
+                keep_in_range(&ca[k], &cd[k], n, f->chan_max[k]);
+                ca[k] += HALF_STEP;
             }
-            v = c, a = c + 1, da = c + 5;
+            v = c, a = ca, da = cd;
         }
 #if defined(__arm__)
         if (fmt == SHADE_RGB565)
