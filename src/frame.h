@@ -124,7 +124,7 @@ typedef struct objstate {
 /* A polygon vertex after assembly (and clipping), in the formats set-up takes. */
 typedef struct pvert {
     int32_t x_q4, y_q4;      /* absolute screen position */
-    uint32_t z;              /* q16_16 of z16 */
+    uint32_t z;              /* q16_16 of z16, a whole z16 (the low 16 bits 0: setup.c) */
     int32_t a[MAX_ATTRS];
 } pvert;
 
@@ -722,6 +722,24 @@ static inline void dda_step(dda *d)
         d->rem -= d->dy;
         d->xq++;
     }
+}
+
+/* A pdda's first pixel for a row whose centre lies off (in [0, 16)) below the edge's top
+ * (xa - 8 = 16 qa + ra), from its step (d->step, d->estep, d->den set) instead of a second
+ * division. estep = 16 dx - den step is 16 r with r = dx - dy step in [0, dy); with
+ * step off = 16 a + b (b in [0, 16)), N = ra dy + dx off + den - 1 = a den + R for
+ * R = (b + ra + 16) dy + r off - 1, which lies in [0, 4 den): a few subtractions find the
+ * rest. For a Cortex-M0, whose every division is a library call of 60 instructions or more;
+ * tests/test_stages.c holds it to the division. */
+static inline void pdda_first_by_step(pdda *d, int32_t qa, int32_t ra, int32_t dy, int32_t off)
+{
+    const int32_t so = d->step * off;
+    int32_t p = qa + shade_asr(so, 4);
+    uint32_t e = (uint32_t)(((so & 15) + ra + 16) * dy + (int32_t)(d->estep >> 4) * off - 1);
+    while (e >= d->den)
+        e -= d->den, p++;
+    d->p = p;
+    d->e = e;
 }
 
 static inline void pdda_step(pdda *d)

@@ -140,12 +140,31 @@ static inline unsigned recip_clz64(uint64_t w)
 #endif
 }
 
+/* floor((2^32 - 1) / d) for d in (2^15, 2^16], without a division: a tangent to 2^32 / d from
+ * below (within 11 %), three refinements y += (2^32 - 1 - y d) y / 2^32 in 32-bit products
+ * (each squares the error and stays below the quotient, so the remainder never goes
+ * negative), and then at most one step more. For a Cortex-M0, whose 32-bit division is a
+ * library call of about 125 instructions for this one; this is about 30. tests/test_step.c
+ * holds it to the division at every d. */
+static inline uint32_t recip_q16_newton(uint32_t d)
+{
+    uint32_t y = 174762u - ((57u * d) >> 5);
+    y += ((0xFFFFFFFFu - y * d) >> 14) * (y >> 1) >> 17;
+    y += ((0xFFFFFFFFu - y * d) >> 11) * (y >> 1) >> 20;
+    y += ((0xFFFFFFFFu - y * d) >> 5) * (y >> 1) >> 26;
+    return y + (0xFFFFFFFFu - y * d >= d);
+}
+
 /* 2^63 / dn for dn in [2^31, 2^32), from below, to within 2^-29: a 16-bit estimate from one
  * 32-bit division, then R' = R (2 - dn R / 2^63), which squares its error. Below 2^32 even
  * for dn = 2^31. */
 static inline uint32_t recip_mantissa(uint32_t dn)
 {
+#if defined(__ARM_ARCH_6M__)
+    const uint32_t r0 = recip_q16_newton((dn >> 16) + 1u) << 15; /* the same quotient */
+#else
     const uint32_t r0 = (0xFFFFFFFFu / ((dn >> 16) + 1u)) << 15; /* below 2^63 / dn by < 2^-14 */
+#endif
     const uint64_t e = (UINT64_C(1) << 63) - recip_umul(dn, r0);  /* >= 0, below 2^49 */
     return r0 + (uint32_t)(recip_umul(r0, (uint32_t)(e >> 31)) >> 32);
 }

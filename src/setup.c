@@ -66,9 +66,13 @@ void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, i
     d->estep = (uint32_t)r;
     d->den = (uint32_t)den;
     if (off < 16) { /* ra dy < 2^22 and |dx off| < 2^23 for any coordinates on the guard band */
+#if defined(__ARM_ARCH_6M__)
+        pdda_first_by_step(d, qa, ra, dy, off);
+#else /* a divide instruction is cheaper than the steps */
         floor_div32(ra * dy + dx * off + den - 1, den, &q, &r);
         d->p = qa + q;
         d->e = (uint32_t)r;
+#endif
     } else {
         int64_t q64, r64;
         floor_div64((int64_t)ra * dy + (int64_t)dx * off + den - 1, den, &q64, &r64);
@@ -92,29 +96,35 @@ static inline int64_t clamp_grad(int64_t g, uint8_t *cut)
 
 /* The gradient of the plane through (0, 0, a0), (dx0, dy0, a1), (dx1, dy1, a2), per pixel:
  * d/dx and d/dy, each a division by twice the signed area den, done as a multiplication by
- * its reciprocal rd (recip.h; neg: den < 0). */
-static inline void plane(int64_t a0, int64_t a1, int64_t a2, const int32_t dx[2], const int32_t dy[2], shade_recip rd,
-                  int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
+ * its reciprocal rd (recip.h; neg: den < 0). The numerators are (d1 dy1 - d2 dy0) 16 and
+ * (d2 dx0 - d1 dx1) 16 for d1 = a1 - a0 and d2 = a2 - a0, each below 2^33, so below 2^56. */
+static inline void plane_of(int64_t nx, int64_t ny, const shade_recip *rd, int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
 {
-    const int64_t d1 = a1 - a0, d2 = a2 - a0; /* each below 2^33, so the numerators below 2^56 */
-    int64_t nx, ny;
-#if defined(__ARM_ARCH_6M__)
-    if ((((uint64_t)d1 | (uint64_t)d2) & 0xFFFFu) == 0) {
-        /* whole steps of 2^16, as depth's are (a vertex's z16 in q16_16): the products of
-         * d / 2^16, which fits 32 bits, and then times 2^16, the same values without the
-         * M0's library call for a 64 x 32-bit product */
-        const int64_t e1 = shade_asr64(d1, 16), e2 = shade_asr64(d2, 16);
-        nx = (recip_smul64(e1, dy[1]) - recip_smul64(e2, dy[0])) * (16 * 65536);
-        ny = (recip_smul64(e2, dx[0]) - recip_smul64(e1, dx[1])) * (16 * 65536);
-    } else
-#endif
-    {
-        nx = (recip_smul64(d1, dy[1]) - recip_smul64(d2, dy[0])) * 16;
-        ny = (recip_smul64(d2, dx[0]) - recip_smul64(d1, dx[1])) * 16;
-    }
-    *gx = clamp_grad(recip_div(neg ? -nx : nx, rd), cut);
-    *gy = clamp_grad(recip_div(neg ? -ny : ny, rd), cut);
+    *gx = clamp_grad(recip_div(neg ? -nx : nx, *rd), cut);
+    *gy = clamp_grad(recip_div(neg ? -ny : ny, *rd), cut);
 }
+
+static inline void plane(int64_t d1, int64_t d2, const int32_t dx[2], const int32_t dy[2], const shade_recip *rd, int neg,
+                         int64_t *gx, int64_t *gy, uint8_t *cut)
+{
+    plane_of((recip_smul64(d1, dy[1]) - recip_smul64(d2, dy[0])) * 16,
+             (recip_smul64(d2, dx[0]) - recip_smul64(d1, dx[1])) * 16, rd, neg, gx, gy, cut);
+}
+
+/* The same for differences that fit 32 bits once divided by 2^sh (exactly): Gouraud's
+ * intensities (below 2^25, sh 0) and depth, whose differences are whole steps of 2^16 (a
+ * vertex's z16 in q16_16, sh 16). A 32 x 32-bit product is one instruction on a Cortex-M3
+ * where a 64 x 32-bit one is three, and on an M0 a short inline sequence instead of a
+ * library call; the values are the same. Measured under QEMU -icount, the sphere's Gouraud
+ * frame: M3 52.1 -> 51.8 instructions a covered pixel, M0 101.5 -> 100.7. */
+#if defined(__arm__) /* a host's 64-bit product is one instruction too: the tests would only add */
+static inline void plane32(int32_t e1, int32_t e2, unsigned sh, const int32_t dx[2], const int32_t dy[2],
+                           const shade_recip *rd, int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
+{
+    plane_of((recip_smul(e1, dy[1]) - recip_smul(e2, dy[0])) * (16 << sh),
+             (recip_smul(e2, dx[0]) - recip_smul(e1, dx[1])) * (16 << sh), rd, neg, gx, gy, cut);
+}
+#endif
 
 /* Intensities within this of 0 or full scale may step past it (the plane's rounding over the
  * longest edge and span is far less), so such a triangle's spans are kept in range. */
@@ -153,10 +163,20 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
     const int neg = den < 0;
     const unsigned nv = TRI_VALS(f->nattr);
+#if defined(__arm__)
+    const int gouraud = f->s->shading == SHADE_GOURAUD;
+#endif
     for (unsigned k = 0; k < nv; k++) { /* depth, then the attributes */
         const int64_t a0 = k ? (int64_t)v0->a[k - 1] : (int64_t)v0->z, a1 = k ? (int64_t)v1->a[k - 1] : (int64_t)v1->z,
                       a2 = k ? (int64_t)v2->a[k - 1] : (int64_t)v2->z;
-        plane(a0, a1, a2, dx, dy, rd, neg, &gx, &gy, &cut);
+#if defined(__arm__)
+        if (k == 0)
+            plane32((int32_t)shade_asr64(a1 - a0, 16), (int32_t)shade_asr64(a2 - a0, 16), 16, dx, dy, &rd, neg, &gx, &gy, &cut);
+        else if (gouraud)
+            plane32((int32_t)(a1 - a0), (int32_t)(a2 - a0), 0, dx, dy, &rd, neg, &gx, &gy, &cut);
+        else
+#endif
+            plane(a1 - a0, a2 - a0, dx, dy, &rd, neg, &gx, &gy, &cut);
         t->v[nv + k] = (uint32_t)gx;
         t->v[2 * nv + k] = (uint32_t)gy + (uint32_t)gx * step;
         t->v[k] = (uint32_t)(a0 + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));

@@ -154,9 +154,12 @@ static inline void project(const frame *f, const int64_t e[3], int32_t *x_q4, in
     *z = (uint32_t)(d < lo ? lo : d > hi ? hi : d);
 }
 
+/* The clipper's: its new vertices' depth rounded to whole z16 as the cache's are, so that
+ * every polygon vertex's depth is a whole step of 2^16 (set-up's short products rely on it). */
 void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
 {
     project(f, e, x_q4, y_q4, z);
+    *z = (*z + 32768u) >> 16 << 16;
 }
 
 /* A normal into eye space, unit length. A rotation keeps a unit normal unit, to within the

@@ -65,6 +65,29 @@ static void test_dda_exact(void **state)
     assert_true(rows_checked > 100000);
 }
 
+/* The Cortex-M0's first pixel from the edge's step (frame.h, pdda_first_by_step) against
+ * N = (xa - 8) dy + dx off + den - 1 divided out here, for a row's centre off < 16 below the
+ * top: edges of every slope and height, tops anywhere within a pixel. */
+static void test_pdda_by_step(void **state)
+{
+    (void)state;
+    for (int trial = 0; trial < 1000000; trial++) {
+        const int32_t lim = 16 * (CLIP_PX + 4096);
+        const int32_t dy = trial % 5 == 0 ? rand_in(1, 32) : rand_in(1, 16 * 4096);
+        const int32_t xa = rand_in(-lim, lim), xb = trial % 11 == 0 ? xa : rand_in(-lim, lim);
+        const int32_t off = rand_in(0, 15), dx = xb - xa, den = 16 * dy;
+        pdda d;
+        d.step = (int32_t)floor_div(16 * (int64_t)dx, den);
+        d.estep = (uint32_t)(16 * (int64_t)dx - (int64_t)d.step * den);
+        d.den = (uint32_t)den;
+        const int32_t qa = (int32_t)floor_div(xa - 8, 16), ra = (xa - 8) - 16 * qa;
+        pdda_first_by_step(&d, qa, ra, dy, off);
+        const int64_t n = (int64_t)(xa - 8) * dy + (int64_t)dx * off + den - 1;
+        if (d.p != floor_div(n, den) || (int64_t)d.e != n - floor_div(n, den) * den)
+            fail_msg("xa %d dx %d dy %d off %d: p %d e %u", xa, dx, dy, off, d.p, d.e);
+    }
+}
+
 /* A frame just complete enough for set-up and clipping. */
 static void make_frame(frame *f, shade_scene *s, uint16_t w, uint16_t h, shade_shading mode)
 {
@@ -185,11 +208,14 @@ static void test_clipper(void **state)
     unsigned n = shade__clip_polygon(&f, eye, attrs, 3, CLIP_NEAR, 3, out);
     assert_int_equal(n, 4);
     /* z = near / -z: the two cuts lie on the near plane (z = 1, kept just below it), the two
-     * corners in front at -z = 4, so z = near / 4 */
+     * corners in front at -z = 4, so z = near / 4, each a whole z16 (in q16_16 with its low 16
+     * bits 0, as the vertex cache's are: set-up's short products take that) */
     unsigned on_plane = 0, in_front = 0;
+    const double z16_front = floor((double)near * 65536.0 / (4.0 * (double)q) + 0.5);
     for (unsigned k = 0; k < n; k++) {
+        assert_int_equal(out[k].z & 0xFFFFu, 0);
         on_plane += out[k].z == (uint32_t)DEPTH_MAX << 16;
-        in_front += llabs((int64_t)out[k].z - (int64_t)(((uint64_t)near << 32) / (4 * (uint64_t)q))) <= 1;
+        in_front += fabs((double)(out[k].z >> 16) - z16_front) <= 1.0;
     }
     assert_int_equal(on_plane, 2);
     assert_int_equal(in_front, 2);
@@ -200,6 +226,16 @@ static void test_clipper(void **state)
     for (unsigned k = 0; k < n; k++)
         found |= fabs(out[k].a[0] - want12) < 4;
     assert_true(found);
+    /* corners at -z = 3 whose near / 3 has a fraction: rounded to the nearest whole z16 */
+    const int64_t third[3][3] = {{-q, 0, -3 * q}, {q, 0, -3 * q}, {0, q / 2, 0}};
+    n = shade__clip_polygon(&f, third, attrs, 3, CLIP_NEAR, 3, out);
+    assert_int_equal(n, 4);
+    in_front = 0;
+    for (unsigned k = 0; k < n; k++) {
+        assert_int_equal(out[k].z & 0xFFFFu, 0);
+        in_front += fabs((double)(out[k].z >> 16) - floor((double)near * 65536.0 / (3.0 * (double)q) + 0.5)) <= 1.0;
+    }
+    assert_int_equal(in_front, 2);
     /* wholly behind the plane: nothing left */
     const int64_t behind[3][3] = {{-q, 0, q}, {q, 0, q}, {0, q, 2 * q}};
     assert_int_equal(shade__clip_polygon(&f, behind, attrs, 3, CLIP_NEAR, 3, out), 0);
@@ -400,6 +436,7 @@ int main(void)
         cmocka_unit_test(test_tiny_cover),
         cmocka_unit_test(test_tiny_setup),
         cmocka_unit_test(test_triangle_setup),
+        cmocka_unit_test(test_pdda_by_step),
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_pow_zero),
     };

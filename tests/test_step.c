@@ -173,6 +173,10 @@ static void test_mul_halves(void **state)
             if (recip_clz64_halving(w) != (unsigned)__builtin_clzll(w))
                 fail_msg("clz %016llx", (unsigned long long)w);
         }
+    /* the M0's reciprocal estimate without a division, at every divisor it takes */
+    for (uint32_t d = (1u << 15) + 1; d <= 1u << 16; d++)
+        if (recip_q16_newton(d) != 0xFFFFFFFFu / d)
+            fail_msg("recip_q16_newton(%u) = %u, not %u", d, recip_q16_newton(d), 0xFFFFFFFFu / d);
     static const uint64_t edge64[] = {0, 1, 0xFFFFFFFFu, UINT64_C(0x100000000), UINT64_C(0x7FFFFFFFFFFFFFFF),
                                       UINT64_C(0x8000000000000000), UINT64_C(0xFFFFFFFFFFFFFFFF)};
     for (size_t i = 0; i < sizeof edge64 / sizeof edge64[0]; i++)
