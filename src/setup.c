@@ -272,9 +272,9 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
     g->h.clamp = 0;
     for (unsigned k = 0; k < n; k++) {
         const pvert *a = &pv[k], *b = &pv[k + 1 < n ? k + 1 : 0];
-        if (f->s->shading == SHADE_GOURAUD)
+        if (f->s->shading == SHADE_GOURAUD) /* one unsigned compare each, as for a triangle */
             for (unsigned c = 0; c < 3; c++)
-                g->h.clamp |= a->a[c] < CLAMP_MARGIN || a->a[c] > f->chan_max[c] - CLAMP_MARGIN;
+                g->h.clamp |= (uint32_t)(a->a[c] - CLAMP_MARGIN) > (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
         if (a->y_q4 == b->y_q4)
             continue;
         const pvert *top = a->y_q4 < b->y_q4 ? a : b, *bot = a->y_q4 < b->y_q4 ? b : a;

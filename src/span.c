@@ -432,8 +432,11 @@ ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, cons
     x1 = x1 > f->w ? f->w : x1;
     if (x0 >= x1)
         return;
-    int64_t w_q16 = (int64_t)r->x_q16 - l->x_q16;
-    int64_t off_q16 = (int64_t)x0 * SHADE_ONE_Q16 + SHADE_ONE_Q16 / 2 - l->x_q16;
+    /* crossings lie within the guard band, so the width and the offset fit 32 bits, and
+     * every product below is 32 x 32 bits but depth's (one instruction on a Cortex-M3, where
+     * a 64 x 64 one is three and more) */
+    int32_t w_q16 = r->x_q16 - l->x_q16;
+    int32_t off_q16 = x0 * SHADE_ONE_Q16 + SHADE_ONE_Q16 / 2 - l->x_q16;
     w_q16 = w_q16 < 0 ? 0 : w_q16;
     off_q16 = off_q16 < 0 ? 0 : off_q16 > w_q16 ? w_q16 : off_q16;
     const int64_t zl = l->z, zr = r->z;
@@ -442,18 +445,18 @@ ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, cons
     uint32_t *const a = vals + 1, *const da = vals + nv + 1;
     uint32_t z, dz;
     if (w_q16 >= SHADE_ONE_Q16) {
-        const int64_t recip = step_span_recip(w_q16);
-        const int64_t dz64 = shade_round_shift((zr - zl) * recip, 30); /* |dz| < 2^32 */
+        const int32_t recip = (int32_t)step_span_recip(w_q16); /* at most 2^30 */
+        const int64_t dz64 = shade_round_shift(recip_smul64(zr - zl, recip), 30); /* |dz| < 2^32 */
         dz = (uint32_t)dz64;
-        z = (uint32_t)(zl + shade_asr64(dz64 * off_q16, 16));
+        z = (uint32_t)(zl + shade_asr64(recip_smul64(dz64, off_q16), 16));
         UNROLL for (unsigned k = 0; k < na; k++) {
             if (mode == SHADE_GOURAUD) {
                 /* intensities lie in [0, 2^24), so the step and the start fit 32 bits as they
                  * are (the step is at most the ends' difference, the start between the ends
                  * but for its rounding): step_span_* without the saturation */
-                const int32_t d = (int32_t)shade_round_shift(((int64_t)r->attr[k] - l->attr[k]) * recip, 30);
+                const int32_t d = (int32_t)shade_round_shift(recip_smul(r->attr[k] - l->attr[k], recip), 30);
                 da[k] = (uint32_t)d;
-                a[k] = (uint32_t)(l->attr[k] + (int32_t)shade_asr64((int64_t)d * off_q16, 16));
+                a[k] = (uint32_t)(l->attr[k] + (int32_t)shade_asr64(recip_smul(d, off_q16), 16));
             } else { /* a normal's components may cross from -1 to 1 */
                 const int32_t d = step_span_delta(l->attr[k], r->attr[k], recip);
                 da[k] = (uint32_t)d;
@@ -462,7 +465,7 @@ ALWAYS_INLINE void ngon_span_body(frame *f, rowacc *acc, const ngon_rec *g, cons
         }
     } else {
         /* narrower than a pixel: at most one pixel, at t = off / w along the span */
-        const int64_t t_q16 = w_q16 > 0 ? (off_q16 * SHADE_ONE_Q16) / w_q16 : 0;
+        const int64_t t_q16 = w_q16 > 0 ? ((int64_t)off_q16 * SHADE_ONE_Q16) / w_q16 : 0;
         dz = 0;
         z = (uint32_t)(zl + shade_asr64((zr - zl) * t_q16, 16));
         UNROLL for (unsigned k = 0; k < na; k++) {
