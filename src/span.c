@@ -19,8 +19,11 @@
  * pixel store goes through a byte pointer, which could alias the frame's fields and would
  * force them through memory span after span. */
 typedef struct rowacc {
-    int32_t lo, hi;                   /* the hull of the pixels written (frame.h, touch_lo) */
-    uint32_t spans, pixels, covered;  /* for the stats */
+    int32_t lo, hi;          /* the hull of the pixels written (frame.h, touch_lo) */
+    uint32_t spans;          /* for the stats: */
+    uint32_t untested;       /* the pixels of untested spans, each one drawn and newly covered */
+    uint32_t tested, tfresh; /* those of tested spans, and how many of them covered a pixel
+                                nothing had (one count fewer for the common untested span) */
 } rowacc;
 
 /* ---- pixels -------------------------------------------------------------------------------- */
@@ -281,12 +284,12 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
     const int fresh_row = x >= acc->hi || x + n <= acc->lo;
     acc->lo = x < acc->lo ? x : acc->lo;
     acc->hi = x + n > acc->hi ? x + n : acc->hi;
-    acc->pixels += (uint32_t)n;
     acc->spans++;
-    uint32_t fresh;
     if (mode == SHADE_FLAT) {
-        fresh = fresh_row ? flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 0)
-                          : flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 1);
+        if (fresh_row)
+            (void)flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 0), acc->untested += (uint32_t)n;
+        else
+            acc->tested += (uint32_t)n, acc->tfresh += flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 1);
     } else if (mode == SHADE_GOURAUD) {
         uint32_t c[2 * TRI_VALS(3)];
         if (h->clamp) { /* on copies: v may be the record's own values */
@@ -299,17 +302,27 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
             }
             v = c, a = ca, da = cd;
         }
+        if (fresh_row) {
 #if defined(__arm__)
-        if (fmt == SHADE_RGB565)
-            fresh = fresh_row ? (g565_fresh(px, zr, n, v), (uint32_t)n) : g565_tested(px, zr, n, v);
-        else
+            if (fmt == SHADE_RGB565)
+                g565_fresh(px, zr, n, v);
+            else
 #endif
-        fresh = fresh_row ? gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 0) + (uint32_t)n
-                          : gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 1);
-    } else {
-        fresh = phong_loop(px, zr, n, z, dz, a, da, &f->obj[h->object], h->object, lc, fmt, bpp); /* the test costs little here */
+            (void)gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 0);
+            acc->untested += (uint32_t)n;
+        } else {
+            acc->tested += (uint32_t)n;
+#if defined(__arm__)
+            if (fmt == SHADE_RGB565)
+                acc->tfresh += g565_tested(px, zr, n, v);
+            else
+#endif
+            acc->tfresh += gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 1);
+        }
+    } else { /* the test costs little here */
+        acc->tested += (uint32_t)n;
+        acc->tfresh += phong_loop(px, zr, n, z, dz, a, da, &f->obj[h->object], h->object, lc, fmt, bpp);
     }
-    acc->covered += fresh;
 }
 
 /* ---- triangles -------------------------------------------------------------------------- */
@@ -405,7 +418,7 @@ ALWAYS_INLINE void tiny_row(rowacc *acc, uint8_t *row, uint32_t *zrow, tiny_rec 
         const int32_t x = t->x[k];
         const uint32_t old = zrow[x];
         if (t->z[k] > old) {
-            acc->covered += old == 0;
+            acc->tfresh += old == 0;
             zrow[x] = t->z[k];
             for (unsigned b = 0; b < bpp; b++)
                 row[(size_t)x * bpp + b] = t->px[k][b];
@@ -414,7 +427,7 @@ ALWAYS_INLINE void tiny_row(rowacc *acc, uint8_t *row, uint32_t *zrow, tiny_rec 
     const int32_t hi = t->x[k - 1] + 1;
     acc->lo = lo < acc->lo ? lo : acc->lo;
     acc->hi = hi > acc->hi ? hi : acc->hi;
-    acc->pixels += (uint32_t)(hi - lo);
+    acc->tested += (uint32_t)(hi - lo);
     acc->spans++;
     t->at = (uint8_t)k;
 }
@@ -588,7 +601,7 @@ NOINLINE void ngon_row_phong(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ng
 
 ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, shade_format fmt, unsigned bpp)
 {
-    rowacc acc = {f->touch_lo, f->touch_hi, 0, 0, 0};
+    rowacc acc = {f->touch_lo, f->touch_hi, 0, 0, 0, 0};
     uint8_t *const pool = f->pool; /* the records lie a constant apart (work.c sets f->rec_stride so) */
     const size_t stride = shade__rec_stride(mode);
     light_cache lc;
@@ -618,8 +631,8 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
     f->touch_lo = acc.lo;
     f->touch_hi = acc.hi;
     f->st.spans += acc.spans;
-    f->st.span_pixels += acc.pixels;
-    f->st.pixels_covered += acc.covered;
+    f->st.span_pixels += acc.untested + acc.tested;
+    f->st.pixels_covered += acc.untested + acc.tfresh;
 }
 
 /* One walker per mode and format, so that every span loop is specialised and inlined. */

@@ -124,6 +124,37 @@ static void check_tiling(unsigned nx, unsigned ny, double jitter, double x0, dou
     shapes_free(&hm);
 }
 
+/* The same tiling drawn twice, as two objects in one place: the second's spans all land on
+ * the first's pixels and lose the depth test, so the spans visit every pixel twice and cover
+ * each once (the stats' tested and untested spans both counted). */
+static void test_overdraw_counted(void **state)
+{
+    (void)state;
+    const shade_shading modes[] = {SHADE_FLAT, SHADE_GOURAUD, SHADE_PHONG};
+    for (unsigned m = 0; m < 3; m++) {
+        host_mesh hm;
+        grid_mesh(&hm, 6, 5, -0.3, 0.35, -0.25, 0.3, 0.3);
+        shade_scene s;
+        shade_object o[2];
+        flat_scene(&s, &o[0], &hm.mesh, modes[m]);
+        o[1] = o[0];
+        s.objects = o;
+        s.object_count = 2;
+        host_image img = {0};
+        shade_stats st;
+        assert_int_equal(fu_render(&s, SIZE, SIZE, SHADE_RGB565, &img, &st), SHADE_OK);
+        uint32_t expected = 0;
+        for (int y = 0; y < SIZE; y++)
+            for (int x = 0; x < SIZE; x++)
+                expected += x + 0.5 >= 128 + 256 * -0.3 && x + 0.5 < 128 + 256 * 0.35 && y + 0.5 >= 128 - 256 * 0.3 &&
+                            y + 0.5 < 128 - 256 * -0.25;
+        assert_int_equal(st.pixels_covered, expected);
+        assert_int_equal(st.span_pixels, 2 * expected);
+        image_free(&img);
+        shapes_free(&hm);
+    }
+}
+
 static void test_crack_free_random_tiling(void **state)
 {
     (void)state;
@@ -202,6 +233,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_crack_free_random_tiling),
+        cmocka_unit_test(test_overdraw_counted),
         cmocka_unit_test(test_vertices_on_pixel_centres),
         cmocka_unit_test(test_tiny_polygons),
         cmocka_unit_test(test_concave_even_odd),
