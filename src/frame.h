@@ -239,7 +239,8 @@ typedef struct frame {
     int32_t chan_max[3];   /* Gouraud: full scale of each channel as the raster steps it */
     int64_t guard_kx_q16, guard_ky_q16; /* cache band half-widths per unit of -z */
     int64_t clip_kx_q16, clip_ky_q16;   /* guard band half-widths per unit of -z */
-    int64_t proj_x, proj_y;             /* 8 W 2^16 and 8 H 2^16: the projection's scales */
+    int32_t proj_x, proj_y;             /* 8 W and 8 H: the projection's scales (q28_4 per unit
+                                           of x / -z, half the frame), times 2^16 in use */
     shade_recip r_tan_x, r_tan_y;       /* 1 / tan_half_x and 1 / tan_half_y (recip.h) */
     objstate *obj;
     vcache *vc;

@@ -226,9 +226,10 @@ static inline uint64_t recip_shr_round(uint64_t v, unsigned k)
 #else
 #define RECIP_DIV_INLINE static inline
 #endif
-RECIP_DIV_INLINE int64_t recip_div(int64_t n, shade_recip r)
+/* |n| / d rounded to nearest, for a = |n| < 2^63: recip_div's quotient before its sign
+ * (always inline, so that recip_div is the one body it was for GCC's inlining). */
+static inline __attribute__((always_inline)) uint64_t recip_div_mag(uint64_t a, shade_recip r)
 {
-    const uint64_t a = n < 0 ? 0 - (uint64_t)n : (uint64_t)n;
     /* a m = hi 2^32 + (lo mod 2^32), 95 bits, from two 32 x 32 -> 64-bit products */
     const uint64_t lo = recip_umul((uint32_t)a, r.m);
 #if defined(__ARM_ARCH_6M__)
@@ -238,7 +239,20 @@ RECIP_DIV_INLINE int64_t recip_div(int64_t n, shade_recip r)
     const uint64_t hi = recip_umul((uint32_t)(a >> 32), r.m) + (lo >> 32);
 #endif
     const unsigned k = r.sh - 32; /* the quotient is hi / 2^k, to within a unit */
-    const uint64_t q = k == 0 ? hi + ((uint32_t)lo >> 31) : recip_shr_round(hi, k);
+    return k == 0 ? hi + ((uint32_t)lo >> 31) : recip_shr_round(hi, k);
+}
+
+/* n / d, or -n / d when flip, with the one sign test for both (set-up's gradients take the
+ * sign of the area too). */
+RECIP_DIV_INLINE int64_t recip_div_flip(int64_t n, int flip, shade_recip r)
+{
+    const uint64_t q = recip_div_mag(n < 0 ? 0 - (uint64_t)n : (uint64_t)n, r);
+    return (n < 0) != (flip != 0) ? -(int64_t)q : (int64_t)q;
+}
+
+RECIP_DIV_INLINE int64_t recip_div(int64_t n, shade_recip r)
+{
+    const uint64_t q = recip_div_mag(n < 0 ? 0 - (uint64_t)n : (uint64_t)n, r);
     return n < 0 ? -(int64_t)q : (int64_t)q;
 }
 

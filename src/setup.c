@@ -81,6 +81,11 @@ void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, i
     }
 }
 
+static inline uint32_t mag32(int32_t v)
+{
+    return v < 0 ? 0u - (uint32_t)v : (uint32_t)v;
+}
+
 /* Gradients past this (a sliver of almost no area) are cut to it, so that the products with
  * offsets below 2^19 stay in 64 bits; such a triangle covers next to no pixel centres. */
 #define GRAD_MAX (INT64_C(1) << 42)
@@ -100,8 +105,12 @@ static inline int64_t clamp_grad(int64_t g, uint8_t *cut)
  * (d2 dx0 - d1 dx1) 16 for d1 = a1 - a0 and d2 = a2 - a0, each below 2^33, so below 2^56. */
 static inline void plane_of(int64_t nx, int64_t ny, const shade_recip *rd, int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
 {
-    *gx = clamp_grad(recip_div(neg ? -nx : nx, *rd), cut);
-    *gy = clamp_grad(recip_div(neg ? -ny : ny, *rd), cut);
+    *gx = recip_div_flip(nx, neg, *rd);
+    *gy = recip_div_flip(ny, neg, *rd);
+    if (cut) { /* NULL: set-up found that no gradient can pass GRAD_MAX */
+        *gx = clamp_grad(*gx, cut);
+        *gy = clamp_grad(*gy, cut);
+    }
 }
 
 static inline void plane(int64_t d1, int64_t d2, const int32_t dx[2], const int32_t dy[2], const shade_recip *rd, int neg,
@@ -159,7 +168,15 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
     const int32_t ox = 16 * t->left.p + 8 - v0->x_q4, oy = 16 * row + 8 - v0->y_q4;
     const uint32_t step = (uint32_t)t->left.step;
     int64_t gx, gy;
-    uint8_t cut = 0;
+    uint8_t cut_flag = 0, *cut = &cut_flag;
+#if defined(__arm__)
+    /* |d1|, |d2| < 2^33 bound each gradient by 2^37 S / |den| + 1, S the sum of the edge
+     * differences' magnitudes: below GRAD_MAX = 2^42 when S < 16 |den|, as for all but
+     * slivers, whose gradients alone then take the tests (on a Cortex-M, where they cost
+     * eight 64-bit compares a triangle; a host's branch would only add) */
+    if ((int64_t)(mag32(dx[0]) + mag32(dx[1]) + mag32(dy[0]) + mag32(dy[1])) < 16 * (den < 0 ? -den : den))
+        cut = NULL;
+#endif
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
     const int neg = den < 0;
     const unsigned nv = TRI_VALS(f->nattr);
@@ -171,17 +188,17 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
                       a2 = k ? (int64_t)v2->a[k - 1] : (int64_t)v2->z;
 #if defined(__arm__)
         if (k == 0)
-            plane32((int32_t)shade_asr64(a1 - a0, 16), (int32_t)shade_asr64(a2 - a0, 16), 16, dx, dy, &rd, neg, &gx, &gy, &cut);
+            plane32((int32_t)shade_asr64(a1 - a0, 16), (int32_t)shade_asr64(a2 - a0, 16), 16, dx, dy, &rd, neg, &gx, &gy, cut);
         else if (gouraud)
-            plane32((int32_t)(a1 - a0), (int32_t)(a2 - a0), 0, dx, dy, &rd, neg, &gx, &gy, &cut);
+            plane32((int32_t)(a1 - a0), (int32_t)(a2 - a0), 0, dx, dy, &rd, neg, &gx, &gy, cut);
         else
 #endif
-            plane(a1 - a0, a2 - a0, dx, dy, &rd, neg, &gx, &gy, &cut);
+            plane(a1 - a0, a2 - a0, dx, dy, &rd, neg, &gx, &gy, cut);
         t->v[nv + k] = (uint32_t)gx;
         t->v[2 * nv + k] = (uint32_t)gy + (uint32_t)gx * step;
         t->v[k] = (uint32_t)(a0 + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
     }
-    t->h.clamp = cut;
+    t->h.clamp = cut_flag;
     if (f->s->shading == SHADE_GOURAUD)
         for (unsigned c = 0; c < 3; c++) {
             t->v[1 + c] += HALF_STEP;

@@ -113,7 +113,7 @@ void shade__object_setup(frame *f)
     }
 }
 
-static uint8_t outcode(const frame *f, const int64_t e[3])
+static inline __attribute__((always_inline)) uint8_t outcode(const frame *f, const int64_t e[3])
 {
     const int64_t depth = -e[2];
     uint8_t c = 0;
@@ -137,7 +137,7 @@ static int32_t clamp_screen(int64_t v)
 /* Perspective projection of an eye point in front of the near plane and inside the guard band,
  * as offsets from the frame's centre: x = (x / -z) (W/2) / tan_x, y = -(y / -z) (H/2) / tan_y
  * in q28_4 rounded to nearest, and z = near / -z as q16_16 of z16. */
-static inline void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
+static inline __attribute__((always_inline)) void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
 {
     const shade_camera *c = &f->s->camera;
     const int64_t depth = -e[2];
@@ -146,8 +146,8 @@ static inline void project(const frame *f, const int64_t e[3], int32_t *x_q4, in
      * depth's taken here once, tan's once a frame. */
     const shade_recip rd = recip_of((uint64_t)depth);
     /* depth in [2^4, 2^31) and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
-    *x_q4 = clamp_screen(recip_div(recip_smul64(f->proj_x, (int32_t)e[0]), recip_mul(rd, f->r_tan_x)));
-    *y_q4 = clamp_screen(-recip_div(recip_smul64(f->proj_y, (int32_t)e[1]), recip_mul(rd, f->r_tan_y)));
+    *x_q4 = clamp_screen(recip_div(recip_smul(f->proj_x, (int32_t)e[0]) * 65536, recip_mul(rd, f->r_tan_x)));
+    *y_q4 = clamp_screen(-recip_div(recip_smul(f->proj_y, (int32_t)e[1]) * 65536, recip_mul(rd, f->r_tan_y)));
     /* near <= 2^24 so near * 2^32 fits; depth >= near keeps the quotient <= 2^32 */
     const int64_t d = recip_div((int64_t)c->near << 32, rd);
     const int64_t lo = (int64_t)DEPTH_MIN << 16, hi = (int64_t)DEPTH_MAX << 16;
@@ -249,7 +249,7 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
 }
 
 /* Inline here, where the vertex pass runs it for every vertex; measure.c calls the copy below. */
-static inline void vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache *c)
+static inline __attribute__((always_inline)) void vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache *c)
 {
     int64_t e[3];
     eye_point(o, p, e);
