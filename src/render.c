@@ -129,18 +129,25 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
 }
 
 #if defined(__arm__) && defined(__thumb__)
-/* n words of v from p (row_u32: the pixel row too), eight a step as two store-multiples of
- * four registers holding v: the one piece of assembly in the library, because GCC makes eight
- * single stores of a C loop (eleven instructions for eight words with the loop, where this
- * takes five) and newlib's memset takes more for its byte and alignment cases. STMIA with
- * four low registers and write-back is Thumb-1, so the M0 runs it too. Measured under QEMU
- * -icount: the M3 sphere's Gouraud frame 53.6 -> 52.2 instructions a covered pixel, the M0's
- * 105.1 -> 103.6. */
+/* n words of v from p (row_u32: the pixel row too), sixteen a step as four store-multiples of
+ * four registers holding v: the one piece of assembly in the library, because GCC makes
+ * single stores of a C loop (eleven instructions for eight words with the loop, where two
+ * store-multiples take five) and newlib's memset takes more for its byte and alignment cases.
+ * STMIA with four low registers and write-back is Thumb-1, so the M0 runs it too. Measured
+ * under QEMU -icount, the sphere's Gouraud frame: eight words a step against the C loop, M3
+ * 53.6 -> 52.2 instructions a covered pixel and M0 105.1 -> 103.6; sixteen against eight,
+ * M3 50.2 -> 49.9 and M0 96.2 -> 95.9. */
 static void fill_words(uint8_t *p, uint32_t n, uint32_t v)
 {
     row_u32 *w = (row_u32 *)(void *)p;
     register uint32_t a __asm__("r3") = v, b __asm__("r4") = v, c __asm__("r5") = v, d __asm__("r6") = v;
-    for (; n >= 8; n -= 8)
+    for (; n >= 16; n -= 16)
+        __asm__ volatile("stmia %0!, {%1, %2, %3, %4}\n\tstmia %0!, {%1, %2, %3, %4}\n\t"
+                         "stmia %0!, {%1, %2, %3, %4}\n\tstmia %0!, {%1, %2, %3, %4}"
+                         : "+l"(w)
+                         : "l"(a), "l"(b), "l"(c), "l"(d)
+                         : "memory");
+    if (n & 8)
         __asm__ volatile("stmia %0!, {%1, %2, %3, %4}\n\tstmia %0!, {%1, %2, %3, %4}"
                          : "+l"(w)
                          : "l"(a), "l"(b), "l"(c), "l"(d)
