@@ -230,6 +230,20 @@ typedef struct nedge_rec {
     int32_t attr[];
 } nedge_rec;
 
+/* The projection's scales: 8 W and 8 H (q28_4 per unit of x / -z, half the frame) times 2^16.
+ * A host keeps them so in 64 bits, as its 64-bit product is one instruction; a Cortex-M keeps
+ * 8 W and 8 H, multiplies 32 x 32 bits and shifts (a 64 x 32-bit product is three multiplies
+ * there, and a load of both halves). The same numerators either way. */
+#if defined(__arm__)
+typedef int32_t proj_scale;
+#define PROJ_SCALE(n) (8 * (int32_t)(n))
+#define PROJ_NUM(s, e) (recip_smul((s), (e)) * 65536)
+#else
+typedef int64_t proj_scale;
+#define PROJ_SCALE(n) ((int64_t)8 * (n) * SHADE_ONE_Q16)
+#define PROJ_NUM(s, e) recip_smul64((s), (e))
+#endif
+
 typedef struct frame {
     const shade_scene *s;
     uint16_t w, h;
@@ -239,8 +253,7 @@ typedef struct frame {
     int32_t chan_max[3];   /* Gouraud: full scale of each channel as the raster steps it */
     int64_t guard_kx_q16, guard_ky_q16; /* cache band half-widths per unit of -z */
     int64_t clip_kx_q16, clip_ky_q16;   /* guard band half-widths per unit of -z */
-    int32_t proj_x, proj_y;             /* 8 W and 8 H: the projection's scales (q28_4 per unit
-                                           of x / -z, half the frame), times 2^16 in use */
+    proj_scale proj_x, proj_y;          /* the projection's scales (vertex.c) */
     shade_recip r_tan_x, r_tan_y;       /* 1 / tan_half_x and 1 / tan_half_y (recip.h) */
     objstate *obj;
     vcache *vc;

@@ -219,8 +219,8 @@ shade_status shade__frame_start(frame *f, const shade_scene *s, const shade_targ
     f->guard_ky_q16 = ky > cap ? cap : ky;
     f->clip_kx_q16 = cx > cap ? cap : cx;
     f->clip_ky_q16 = cy > cap ? cap : cy;
-    f->proj_x = 8 * (int32_t)f->w;
-    f->proj_y = 8 * (int32_t)f->h;
+    f->proj_x = PROJ_SCALE(f->w);
+    f->proj_y = PROJ_SCALE(f->h);
     f->r_tan_x = recip_of((uint64_t)s->camera.tan_half_x);
     f->r_tan_y = recip_of((uint64_t)s->camera.tan_half_y);
     return SHADE_OK;

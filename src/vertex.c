@@ -4,6 +4,18 @@
 #include "illum.h"
 #include "recip.h"
 
+/* The vertex pass's per-vertex helpers, inline into it. On a Cortex-M GCC's inliner left them
+ * out of line, where they cost a call a vertex (forced: M3 sphere 50.4 -> 50.2). On the host
+ * it inlines them itself, given the hint (outcode not even that), and forcing them there
+ * moved other code out (bunny +0.7 %). */
+#if defined(__arm__)
+#define PER_VERTEX static inline __attribute__((always_inline))
+#define PER_VERTEX_TEST static inline __attribute__((always_inline))
+#else
+#define PER_VERTEX static inline
+#define PER_VERTEX_TEST static
+#endif
+
 /* Model point to eye space: e = (scale R) p + t with the scale folded into one q16_16 matrix
  * per frame. fold_transform() keeps its elements within +-256 (a rotation times the largest
  * scale), so each sum of products stays under 2^58; a quantised mesh's, up to 2^33 in q16,
@@ -113,7 +125,7 @@ void shade__object_setup(frame *f)
     }
 }
 
-static inline __attribute__((always_inline)) uint8_t outcode(const frame *f, const int64_t e[3])
+PER_VERTEX_TEST uint8_t outcode(const frame *f, const int64_t e[3])
 {
     const int64_t depth = -e[2];
     uint8_t c = 0;
@@ -137,7 +149,7 @@ static int32_t clamp_screen(int64_t v)
 /* Perspective projection of an eye point in front of the near plane and inside the guard band,
  * as offsets from the frame's centre: x = (x / -z) (W/2) / tan_x, y = -(y / -z) (H/2) / tan_y
  * in q28_4 rounded to nearest, and z = near / -z as q16_16 of z16. */
-static inline __attribute__((always_inline)) void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
+PER_VERTEX void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
 {
     const shade_camera *c = &f->s->camera;
     const int64_t depth = -e[2];
@@ -146,8 +158,8 @@ static inline __attribute__((always_inline)) void project(const frame *f, const 
      * depth's taken here once, tan's once a frame. */
     const shade_recip rd = recip_of((uint64_t)depth);
     /* depth in [2^4, 2^31) and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
-    *x_q4 = clamp_screen(recip_div(recip_smul(f->proj_x, (int32_t)e[0]) * 65536, recip_mul(rd, f->r_tan_x)));
-    *y_q4 = clamp_screen(-recip_div(recip_smul(f->proj_y, (int32_t)e[1]) * 65536, recip_mul(rd, f->r_tan_y)));
+    *x_q4 = clamp_screen(recip_div(PROJ_NUM(f->proj_x, (int32_t)e[0]), recip_mul(rd, f->r_tan_x)));
+    *y_q4 = clamp_screen(-recip_div(PROJ_NUM(f->proj_y, (int32_t)e[1]), recip_mul(rd, f->r_tan_y)));
     /* near <= 2^24 so near * 2^32 fits; depth >= near keeps the quotient <= 2^32 */
     const int64_t d = recip_div((int64_t)c->near << 32, rd);
     const int64_t lo = (int64_t)DEPTH_MIN << 16, hi = (int64_t)DEPTH_MAX << 16;
@@ -249,7 +261,7 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
 }
 
 /* Inline here, where the vertex pass runs it for every vertex; measure.c calls the copy below. */
-static inline __attribute__((always_inline)) void vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache *c)
+PER_VERTEX void vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache *c)
 {
     int64_t e[3];
     eye_point(o, p, e);

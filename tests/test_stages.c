@@ -103,8 +103,8 @@ static void make_frame(frame *f, shade_scene *s, uint16_t w, uint16_t h, shade_s
     f->nattr = shade__attrs_for(mode);
     f->clip_kx_q16 = (int64_t)s->camera.tan_half_x * 2 * CLIP_PX / w;
     f->clip_ky_q16 = (int64_t)s->camera.tan_half_y * 2 * CLIP_PX / h;
-    f->proj_x = 8 * (int32_t)w;
-    f->proj_y = 8 * (int32_t)h;
+    f->proj_x = PROJ_SCALE(w);
+    f->proj_y = PROJ_SCALE(h);
     f->r_tan_x = recip_of((uint64_t)s->camera.tan_half_x);
     f->r_tan_y = recip_of((uint64_t)s->camera.tan_half_y);
 }
