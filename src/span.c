@@ -527,6 +527,19 @@ static int64_t cross_key(const nedge_rec *e)
     return (int64_t)e->x.xq * 2 + (e->x.rem != 0);
 }
 
+/* Whether crossing a lies left of b, cross_key's order in 32 bits. */
+ALWAYS_INLINE int cross_before(const nedge_rec *a, const nedge_rec *b)
+{
+    return a->x.xq != b->x.xq ? a->x.xq < b->x.xq : a->x.rem == 0 && b->x.rem != 0;
+}
+
+/* Record i of the pool, by the mode's constant record size (work.c), as the walker finds
+ * them: rec_at's through the frame would reload the pool and the size. */
+ALWAYS_INLINE void *rec_in(uint8_t *pool, shade_shading mode, uint16_t i)
+{
+    return pool + shade__rec_stride(mode) * i;
+}
+
 /* The textbook's constant-step update down an edge: I' = I + dI. */
 ALWAYS_INLINE void edge_step(nedge_rec *e, unsigned na)
 {
@@ -541,17 +554,18 @@ ALWAYS_INLINE void edge_step(nedge_rec *e, unsigned na)
  * an edge that ends on this row leaves the list at once. */
 ALWAYS_INLINE int ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
 {
-    nedge_rec *a = g->edges == NIL ? NULL : rec_at(f, g->edges);
-    nedge_rec *b = a && a->h.next != NIL ? rec_at(f, a->h.next) : NULL;
+    uint8_t *const pool = f->pool;
+    nedge_rec *a = g->edges == NIL ? NULL : rec_in(pool, mode, g->edges);
+    nedge_rec *b = a && a->h.next != NIL ? rec_in(pool, mode, a->h.next) : NULL;
     if (!b || a->y_first > y || b->y_first > y)
         return 0; /* cannot happen for a monotone polygon; the general row copes */
-    const int swap = cross_key(b) < cross_key(a);
+    const int swap = cross_before(b, a);
     ngon_span(f, acc, g, swap ? b : a, swap ? a : b, mode);
     edge_step(a, na);
     edge_step(b, na);
     uint16_t *link = &g->edges;
     for (unsigned k = 0; k < 2 && *link != NIL; k++) {
-        rec_head *e = rec_at(f, *link);
+        rec_head *e = rec_in(pool, mode, *link);
         if (e->y_last == y) {
             const uint16_t done = *link;
             *link = e->next;
@@ -571,7 +585,7 @@ ALWAYS_INLINE void ngon_row(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsig
     const nedge_rec *cross[CLIP_VERTS];
     unsigned nc = 0;
     for (uint16_t i = g->edges; i != NIL;) {
-        nedge_rec *e = rec_at(f, i);
+        nedge_rec *e = rec_in(f->pool, mode, i);
         i = e->h.next;
         if (e->y_first > y || e->h.y_last < y)
             continue;
@@ -585,7 +599,7 @@ ALWAYS_INLINE void ngon_row(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsig
     for (unsigned k = 0; k + 1 < nc; k += 2) /* even-odd pairs */
         ngon_span(f, acc, g, cross[k], cross[k + 1], mode);
     for (uint16_t i = g->edges; i != NIL;) {
-        nedge_rec *e = rec_at(f, i);
+        nedge_rec *e = rec_in(f->pool, mode, i);
         i = e->h.next;
         if (e->y_first <= y)
             edge_step(e, na);
@@ -603,12 +617,11 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
 {
     rowacc acc = {f->touch_lo, f->touch_hi, 0, 0, 0, 0};
     uint8_t *const pool = f->pool; /* the records lie a constant apart (work.c sets f->rec_stride so) */
-    const size_t stride = shade__rec_stride(mode);
     light_cache lc;
     lc.object = -1;
     uint16_t prev = NIL;
     for (uint16_t i = f->head_rec; i != NIL;) {
-        rec_head *h = (rec_head *)(void *)(pool + stride * i);
+        rec_head *h = rec_in(pool, mode, i);
         const uint16_t next = h->next;
         int done; /* its last row: retire it */
         if (h->kind == REC_TRI) {
