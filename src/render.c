@@ -160,8 +160,10 @@ static void fill_words(uint8_t *p, uint32_t n, uint32_t v)
         *w = v;
 }
 #define CLEAR_WORDS(p, n, v) fill_words((uint8_t *)(void *)(p), (n), (v))
+#define CLEAR_ANY_WORD 1 /* fill_words stores any word, not only a repeated byte */
 #else /* a host's memset is the fastest there is */
 #define CLEAR_WORDS(p, n, v) memset((p), (int)((v) & 0xFFu), 4 * (size_t)(n))
+#define CLEAR_ANY_WORD 0
 #endif
 
 /* Background into the pixel row and zero (nothing yet) into the depth row from x0 to x1: the
@@ -176,7 +178,9 @@ static void clear_row(frame *f, const uint32_t pattern[3], int32_t x0, int32_t x
     CLEAR_WORDS(f->zrow + x0, (uint32_t)(x1 - x0), 0u);
     const uint32_t b0 = (uint32_t)x0 * f->bpp, b1 = (uint32_t)x1 * f->bpp;
     uint8_t *w = f->row;
-    if (f->bg_byte >= 0) { /* one byte repeated (black, white, any grey): whole words, as below */
+    if (f->bg_byte >= 0 || (CLEAR_ANY_WORD && f->bpp != 3)) {
+        /* one byte repeated (black, white, any grey), or on a Cortex-M any one word (two RGB565
+         * pixels, four grey ones): whole words, as below */
         CLEAR_WORDS(w + 4 * (b0 / 4), (b1 + 3) / 4 - b0 / 4, pattern[0]);
     } else if (f->bpp != 3) {
         const uint32_t p = pattern[0];
