@@ -286,12 +286,20 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
 {
     uint16_t head = NIL;
     int32_t y_last = -1;
-    g->h.clamp = 0;
+    /* Gouraud: a vertex within CLAMP_MARGIN of 0 or full scale, one unsigned compare each, as
+     * for a triangle; the bounds in locals, as the records' stores below could change f's */
+    uint8_t clamp = 0;
+    if (f->s->shading == SHADE_GOURAUD) {
+        uint32_t span[3];
+        for (unsigned c = 0; c < 3; c++)
+            span[c] = (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
+        for (unsigned k = 0; k < n; k++)
+            for (unsigned c = 0; c < 3; c++)
+                clamp |= (uint32_t)(pv[k].a[c] - CLAMP_MARGIN) > span[c];
+    }
+    g->h.clamp = clamp;
     for (unsigned k = 0; k < n; k++) {
         const pvert *a = &pv[k], *b = &pv[k + 1 < n ? k + 1 : 0];
-        if (f->s->shading == SHADE_GOURAUD) /* one unsigned compare each, as for a triangle */
-            for (unsigned c = 0; c < 3; c++)
-                g->h.clamp |= (uint32_t)(a->a[c] - CLAMP_MARGIN) > (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
         if (a->y_q4 == b->y_q4)
             continue;
         const pvert *top = a->y_q4 < b->y_q4 ? a : b, *bot = a->y_q4 < b->y_q4 ? b : a;
