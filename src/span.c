@@ -286,10 +286,13 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
     acc->hi = x + n > acc->hi ? x + n : acc->hi;
     acc->spans++;
     if (mode == SHADE_FLAT) {
-        if (fresh_row)
-            (void)flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 0), acc->untested += (uint32_t)n;
-        else
-            acc->tested += (uint32_t)n, acc->tfresh += flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 1);
+        if (fresh_row) {
+            (void)flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 0);
+            acc->untested += (uint32_t)n;
+        } else {
+            acc->tested += (uint32_t)n;
+            acc->tfresh += flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 1);
+        }
     } else if (mode == SHADE_GOURAUD) {
         uint32_t c[2 * TRI_VALS(3)];
         if (h->clamp) { /* on copies: v may be the record's own values */
