@@ -250,6 +250,8 @@ RECIP_DIV_INLINE int64_t recip_div_flip(int64_t n, int flip, shade_recip r)
     return (n < 0) != (flip != 0) ? -(int64_t)q : (int64_t)q;
 }
 
+/* Its own two lines rather than recip_div_flip(n, 0, r), the same after folding: written that
+ * way, GCC's inliner moved the projection out of the host's vertex pass (bunny +3.5 %). */
 RECIP_DIV_INLINE int64_t recip_div(int64_t n, shade_recip r)
 {
     const uint64_t q = recip_div_mag(n < 0 ? 0 - (uint64_t)n : (uint64_t)n, r);

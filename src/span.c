@@ -59,8 +59,8 @@ ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
     store_565(px, (uint16_t)word_565(r, g, b));
 }
 
-/* ---- the three span loops: each returns the pixels it covered first (Gouraud's untested
- * one 0: its caller counts the span's) ------------------------------------------------------ */
+/* ---- the three span loops: a tested one returns the pixels it covered first, an untested
+ * one 0 (its caller counts the span's n) ----------------------------------------------------- */
 
 /* Each loop comes in two kinds: `tested` compares every pixel with the depth row; untested
  * is for a span that lands where nothing on this row has been drawn yet (the common case for a
@@ -79,7 +79,7 @@ ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t 
     for (intptr_t i = -(intptr_t)n; i < 0; i++, z += dz) {
         const uint32_t old = zr[i];
         if (!tested || z > old) {
-            fresh += tested ? old == 0 : 1;
+            fresh += tested && old == 0;
             zr[i] = z;
             if (fmt == SHADE_RGB565)
                 ROW_STORE16(px + 2 * i, c16);
@@ -161,7 +161,7 @@ ALWAYS_INLINE uint32_t phong_fast_loop(uint8_t *px, uint32_t *zr, int32_t n, uin
     for (int32_t i = 0; i < n; i++) {
         const uint32_t old = zr[i];
         if (!tested || z > old) {
-            fresh += tested ? old == 0 : 1;
+            fresh += tested && old == 0;
             zr[i] = z;
             uint32_t rgb[3];
             /* q2_30 to q1_15 */
