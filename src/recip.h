@@ -68,6 +68,10 @@ static inline int64_t recip_smul(int32_t a, int32_t b)
 {
 #if defined(__ARM_ARCH_6M__)
     return recip_smul_halves(a, b);
+#elif defined(__arm__) && defined(__ARM_ARCH_ISA_THUMB) && __ARM_ARCH_ISA_THUMB >= 2
+    uint32_t lo, hi;
+    __asm__("smull %0, %1, %2, %3" : "=r"(lo), "=r"(hi) : "r"(a), "r"(b));
+    return (int64_t)((uint64_t)hi << 32 | lo);
 #else
     return (int64_t)a * b;
 #endif
@@ -256,6 +260,17 @@ RECIP_DIV_INLINE int64_t recip_div(int64_t n, shade_recip r)
 {
     const uint64_t q = recip_div_mag(n < 0 ? 0 - (uint64_t)n : (uint64_t)n, r);
     return n < 0 ? -(int64_t)q : (int64_t)q;
+}
+
+/* recip_div(a 2^t, r) for |a| < 2^31 and sh - t in [1, 62], from one 32 x 32-bit product:
+ * a 2^t m / 2^sh rounded is a m / 2^(sh - t) rounded, exactly (both are floor((a 2^t m +
+ * 2^(sh - 1)) / 2^sh)), where recip_div's 64-bit numerator takes two products and a longer
+ * shift on a Cortex-M. tests/test_step.c holds the two to each other. */
+static inline int64_t recip_div_shl(int32_t a, unsigned t, shade_recip r)
+{
+    const uint32_t u = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
+    const uint64_t q = recip_shr_round(recip_umul(u, r.m), r.sh - t);
+    return a < 0 ? -(int64_t)q : (int64_t)q;
 }
 
 #endif

@@ -321,12 +321,24 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
         const shade_recip rdy = recip_of((uint64_t)dy);
         const unsigned na = f->nattr;
         if (off < 16) { /* the usual case, the edge's top within a row above its first */
-            int32_t z;
-            e->dx_q16 = step_edge_delta_start((int64_t)top->x_q4 * 4096, (int64_t)bot->x_q4 * 4096, rdy, off, &e->x_q16);
-            e->dz = (uint32_t)step_edge_delta_start(top->z, bot->z, rdy, off, &z);
-            e->z = (uint32_t)z;
-            for (unsigned c = 0; c < na; c++)
-                e->attr[na + c] = step_edge_delta_start(top->a[c], bot->a[c], rdy, off, &e->attr[c]);
+            /* step_edge_delta_start's values, each difference's scale taken out of its 64-bit
+             * numerator (recip_div_shl): x's 2^12 (q28_4 to q16_16), depth's 2^16 (a vertex's
+             * depth is whole z16: vertex.c), Gouraud's none (intensities below 2^24) */
+            const int64_t dx = recip_div_shl(bot->x_q4 - top->x_q4, 16, rdy);
+            e->dx_q16 = (int32_t)(uint32_t)dx;
+            e->x_q16 = (int32_t)(uint32_t)((int64_t)top->x_q4 * 4096 + shade_asr64(dx * off, 4));
+            const int64_t dz = recip_div_shl((int32_t)(bot->z >> 16) - (int32_t)(top->z >> 16), 20, rdy);
+            e->dz = (uint32_t)dz;
+            e->z = (uint32_t)(top->z + shade_asr64(dz * off, 4));
+            if (f->s->shading == SHADE_GOURAUD)
+                for (unsigned c = 0; c < na; c++) {
+                    const int32_t d = (int32_t)recip_div_shl(bot->a[c] - top->a[c], 4, rdy); /* < 2^29 */
+                    e->attr[na + c] = d;
+                    e->attr[c] = (int32_t)(top->a[c] + shade_asr64(recip_smul(d, off), 4));
+                }
+            else
+                for (unsigned c = 0; c < na; c++)
+                    e->attr[na + c] = step_edge_delta_start(top->a[c], bot->a[c], rdy, off, &e->attr[c]);
         } else { /* rows below its top (it starts above the frame): by the ratio directly */
             e->dx_q16 = (int32_t)recip_div(dxq * 16, rdy);
             e->x_q16 = (int32_t)((int64_t)top->x_q4 * 4096 + recip_div(dxq * off, rdy));

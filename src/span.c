@@ -563,7 +563,11 @@ ALWAYS_INLINE int ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t 
     if (!b || a->y_first > y || b->y_first > y)
         return 0; /* cannot happen for a monotone polygon; the general row copes */
     const int swap = cross_before(b, a);
-    ngon_span(f, acc, g, swap ? b : a, swap ? a : b, mode);
+    if (mode == SHADE_GOURAUD) /* its one span inline (an385 -0.5 instructions a pixel; flat's
+                                  and Phong's rows measured better with the call) */
+        ngon_span_body(f, acc, g, swap ? b : a, swap ? a : b, na, mode);
+    else
+        ngon_span(f, acc, g, swap ? b : a, swap ? a : b, mode);
     edge_step(a, na);
     edge_step(b, na);
     uint16_t *link = &g->edges;

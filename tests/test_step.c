@@ -213,13 +213,34 @@ static void test_recip(void **state)
     }
 }
 
+/* recip_div_shl, the n-gon edges' short form, gives recip_div's quotient of a 2^t exactly. */
+static void test_recip_div_shl(void **state)
+{
+    (void)state;
+    unsigned long cases = 0;
+    for (int trial = 0; trial < 2000000; trial++) {
+        const unsigned t = (unsigned)(rnd() % 32), ab = 1 + (unsigned)(rnd() % 31), db = 1 + (unsigned)(rnd() % 40);
+        const uint64_t d = (rnd() >> (64 - db)) | 1u;
+        const shade_recip r = recip_of(d);
+        if (r.sh - t < 1 || r.sh - t > 62)
+            continue;
+        const int32_t a = (int32_t)(rnd() >> (64 - ab)) * (rnd() & 1 ? -1 : 1); /* |a| < 2^31 */
+        assert_true(recip_div_shl(a, t, r) == recip_div((int64_t)a * ((int64_t)1 << t), r));
+        cases++;
+    }
+    assert_true(cases > 1000000);
+    const shade_recip one = recip_of(1), big = recip_of(UINT64_C(1) << 39);
+    assert_true(recip_div_shl(INT32_MAX, 31, one) == recip_div((int64_t)INT32_MAX << 31, one));
+    assert_true(recip_div_shl(-INT32_MAX, 0, big) == recip_div(-(int64_t)INT32_MAX, big));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_edge_drift),
         cmocka_unit_test(test_edge_start),
         cmocka_unit_test(test_span_drift),
-        cmocka_unit_test(test_recip), cmocka_unit_test(test_mul_halves),
+        cmocka_unit_test(test_recip), cmocka_unit_test(test_recip_div_shl), cmocka_unit_test(test_mul_halves),
     };
     return cmocka_run_group_tests_name("step", tests, NULL, NULL);
 }
