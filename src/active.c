@@ -34,11 +34,13 @@ static int left_of(const tri_rec *a, const tri_rec *b)
 
 /* The search's limits. A triangle of fewer rows than SORT_MIN_ROWS goes to the front unsorted:
  * its spans are short, and the search (64-bit products on a Cortex-M0) costs more than its
- * untested spans save. Measured under QEMU -icount shift=0: 16 rows against 8, the microbit's Gouraud frame
- * 200.3 -> 195.9 instructions a covered pixel and the an385's 139.4 -> 137.5, the x86 sphere's
- * within 0.1 %. */
+ * untested spans save. 16 rows measured better than 8 while the n-gons came first in the one
+ * list (their spans put the triangles' inside the row's hull anyway); since the n-gons have
+ * their own list, 8 is better: under QEMU -icount shift=0 the sphere's Gouraud frame on M3
+ * code 49.9 -> 49.5 instructions a covered pixel, on M0 code 96.1 -> 95.1, the microbit's
+ * 163.4 -> 162.1 (the an385's 111.5 -> 111.6), and callgrind's x86 sphere -0.5 %. */
 #define SORT_STEPS 24
-#define SORT_MIN_ROWS 16
+#define SORT_MIN_ROWS 8
 
 void shade__activate(frame *f, uint32_t g, int32_t row)
 {
@@ -83,8 +85,12 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     } else {
         h->kind = REC_NGON;
         shade__ngon_setup(f, (ngon_rec *)h, pv, n, row);
-        h->next = f->head_rec; /* n-gons first: their spans are tested pixel by pixel anyway */
-        f->head_rec = i;
+        /* n-gons in a list of their own, drawn after the triangles: they come in no x order, so
+         * their spans mostly land inside what the row has drawn and are depth-tested anyway;
+         * drawn first, they would put the triangles' spans inside it too, where in x order
+         * those need no test (span.c) */
+        h->next = f->head_ngon;
+        f->head_ngon = i;
         return;
     }
     /* Triangles in the order of their first pixel on this row, so that the spans of a closed
@@ -123,12 +129,13 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     }
 }
 
-/* Takes record i (and an n-gon's edges) out of the list; prev is the record before it, or NIL. */
-void shade__retire_rec(frame *f, uint16_t prev, uint16_t i)
+/* Takes record i (and an n-gon's edges) out of the list at *head; prev is the record before
+ * it, or NIL. */
+void shade__retire_rec(frame *f, uint16_t *head, uint16_t prev, uint16_t i)
 {
     rec_head *h = rec_at(f, i);
     if (prev == NIL)
-        f->head_rec = h->next;
+        *head = h->next;
     else
         ((rec_head *)rec_at(f, prev))->next = h->next;
     if (h->kind == REC_NGON)
@@ -146,4 +153,5 @@ void shade__pool_init(frame *f, uint32_t count)
         ((rec_head *)rec_at(f, (uint16_t)i))->next = (uint16_t)(i + 1 < count ? i + 1 : NIL);
     f->free_rec = count ? 0 : NIL;
     f->head_rec = NIL;
+    f->head_ngon = NIL;
 }

@@ -276,7 +276,9 @@ typedef struct frame {
     uint8_t *pool;         /* active records, rec_stride bytes each */
     size_t rec_stride;
     uint32_t rec_capacity;
-    uint16_t free_rec, head_rec;
+    uint16_t free_rec;
+    uint16_t head_rec;     /* the triangles (and tiny ones), drawn first on each row */
+    uint16_t head_ngon;    /* the n-gons, after them: see shade__activate */
     uint16_t last_insert;  /* the triangle this row's activations put in last, or NIL */
     shade_stats st;
 } frame;
@@ -721,7 +723,7 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
 /* active.c */
 void shade__pool_init(frame *f, uint32_t count);
 void shade__activate(frame *f, uint32_t g, int32_t row);
-void shade__retire_rec(frame *f, uint16_t prev, uint16_t i);
+void shade__retire_rec(frame *f, uint16_t *head, uint16_t prev, uint16_t i);
 
 /* span.c */
 void shade__draw_row(frame *f, int32_t row);

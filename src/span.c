@@ -626,8 +626,10 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
     uint8_t *const pool = f->pool; /* the records lie a constant apart (work.c sets f->rec_stride so) */
     light_cache lc;
     lc.object = -1;
+    for (unsigned list = 0; list < 2; list++) { /* the triangles', then the n-gons' (active.c) */
+    uint16_t *const head = list ? &f->head_ngon : &f->head_rec;
     uint16_t prev = NIL;
-    for (uint16_t i = f->head_rec; i != NIL;) {
+    for (uint16_t i = *head; i != NIL;) {
         rec_head *h = rec_in(pool, mode, i);
         const uint16_t next = h->next;
         int done; /* its last row: retire it */
@@ -643,10 +645,11 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
             done = h->y_last == y;
         }
         if (done)
-            shade__retire_rec(f, prev, i);
+            shade__retire_rec(f, head, prev, i);
         else
             prev = i;
         i = next;
+    }
     }
     f->touch_lo = acc.lo;
     f->touch_hi = acc.hi;
