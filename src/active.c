@@ -16,10 +16,18 @@ static void give_rec(frame *f, uint16_t i)
     f->free_rec = i;
 }
 
+/* Forced inline on a host: left to itself, GCC moved it out of line once the n-gons' search
+ * was beside it (x86 sphere +0.5 %). A Cortex-M0's inlined copies cost more than the call. */
+#if defined(__arm__)
+#define LEFT_OF_INLINE static
+#else
+#define LEFT_OF_INLINE static inline __attribute__((always_inline))
+#endif
+
 /* Whether triangle a's left edge lies left of b's on this row: by the exact crossing
  * ((x - 8) / 16 = p - 1 + (e + 1) / den, frame.h), and where they cross at one point (a shared
  * top vertex, as in every fan), by which goes left faster below it. */
-static int left_of(const tri_rec *a, const tri_rec *b)
+LEFT_OF_INLINE int left_of(const tri_rec *a, const tri_rec *b)
 {
     const pdda *l = &a->left, *r = &b->left;
     if (l->p != r->p)
@@ -41,6 +49,20 @@ static int left_of(const tri_rec *a, const tri_rec *b)
  * 163.4 -> 162.1 (the an385's 111.5 -> 111.6), and callgrind's x86 sphere -0.5 %. */
 #define SORT_STEPS 24
 #define SORT_MIN_ROWS 8
+
+/* A convex n-gon's left crossing on this row (q28_4, its first two edges': setup.c) into *x,
+ * for the n-gon list's order; 0 for one that is not convex. */
+static int ngon_left(const frame *f, const ngon_rec *g, int32_t *x)
+{
+    if (!g->monotone || g->edges == NIL)
+        return 0;
+    const nedge_rec *a = rec_at(f, g->edges);
+    if (a->h.next == NIL)
+        return 0;
+    const nedge_rec *b = rec_at(f, a->h.next);
+    *x = a->x.xq < b->x.xq ? a->x.xq : b->x.xq;
+    return 1;
+}
 
 void shade__activate(frame *f, uint32_t g, int32_t row)
 {
@@ -85,12 +107,21 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     } else {
         h->kind = REC_NGON;
         shade__ngon_setup(f, (ngon_rec *)h, pv, n, row);
-        /* n-gons in a list of their own, drawn after the triangles: they come in no x order, so
-         * their spans mostly land inside what the row has drawn and are depth-tested anyway;
-         * drawn first, they would put the triangles' spans inside it too, where in x order
-         * those need no test (span.c) */
-        h->next = f->head_ngon;
-        f->head_ngon = i;
+        /* n-gons in a list of their own, drawn after the triangles (which would otherwise land
+         * inside the hull of what the row has drawn: span.c), and the convex ones among them
+         * in x order, as the triangles are (but Phong's, whose spans are all depth-tested) */
+        uint16_t *link = &f->head_ngon;
+        int32_t x;
+        if (f->s->shading != SHADE_PHONG && ngon_left(f, (const ngon_rec *)h, &x))
+            for (unsigned steps = 0; *link != NIL && steps < SORT_STEPS; steps++) {
+                const ngon_rec *o = rec_at(f, *link);
+                int32_t ox;
+                if (ngon_left(f, o, &ox) && ox > x)
+                    break;
+                link = (uint16_t *)&o->h.next;
+            }
+        h->next = *link;
+        *link = i;
         return;
     }
     /* Triangles in the order of their first pixel on this row, so that the spans of a closed
