@@ -109,17 +109,24 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
         shade__ngon_setup(f, (ngon_rec *)h, pv, n, row);
         /* n-gons in a list of their own, drawn after the triangles (which would otherwise land
          * inside the hull of what the row has drawn: span.c), and the convex ones among them
-         * in x order, as the triangles are (but Phong's, whose spans are all depth-tested) */
+         * in x order, as the triangles are (but Phong's, whose spans are all depth-tested),
+         * the search from the row's last such insertion when that lies to the left */
         uint16_t *link = &f->head_ngon;
-        int32_t x;
-        if (f->s->shading != SHADE_PHONG && ngon_left(f, (const ngon_rec *)h, &x))
+        int32_t x, ox;
+        if (f->s->shading != SHADE_PHONG && ngon_left(f, (const ngon_rec *)h, &x)) {
+            if (f->last_ngon != NIL) {
+                ngon_rec *o = rec_at(f, f->last_ngon);
+                if (ngon_left(f, o, &ox) && ox <= x)
+                    link = &o->h.next;
+            }
             for (unsigned steps = 0; *link != NIL && steps < SORT_STEPS; steps++) {
-                const ngon_rec *o = rec_at(f, *link);
-                int32_t ox;
+                ngon_rec *o = rec_at(f, *link);
                 if (ngon_left(f, o, &ox) && ox > x)
                     break;
-                link = (uint16_t *)&o->h.next;
+                link = &o->h.next;
             }
+            f->last_ngon = i;
+        }
         h->next = *link;
         *link = i;
         return;

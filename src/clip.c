@@ -81,6 +81,17 @@ unsigned shade__clip_polygon(const frame *f, const int64_t (*eye)[3], const int3
     return cn;
 }
 
+/* A polygon's last tests from twice its signed screen area (y runs down, so front faces come
+ * out negative) and its screen x extent. */
+static int area_test(const frame *f, int64_t area2, int32_t minx, int32_t maxx)
+{
+    if (area2 == 0 || maxx <= 8 || minx > 16 * f->w - 8)
+        return BUILD_SKIPPED;
+    if (area2 > 0 && !(f->s->flags & SHADE_NO_CULL))
+        return BUILD_CULLED;
+    return BUILD_DRAW;
+}
+
 /* Assembles polygon p of object oi into screen vertices, with their attributes when
  * with_attrs (the polygon pass needs only positions). Returns BUILD_DRAW with *n set, or why
  * it is not drawn. *clipped says whether it went through the clipper. */
@@ -99,8 +110,35 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
         if (r != BUILD_GENERAL)
             return r;
     }
+    /* The common case, every vertex in the cache band: its screen vertices, twice its signed
+     * area and its x extent in one pass over the cache (the area from the cache's offsets from
+     * the frame's centre, the same exactly), and the rest only for a polygon that is drawn. */
+    const int32_t cx = 8 * f->w, cy = 8 * f->h;
+    int64_t area2 = 0;
+    int32_t minx = INT32_MAX, maxx = INT32_MIN;
+    uint32_t k = 0;
+    for (const vcache *b = &vc[idx[count - 1]]; k < count; k++) {
+        const vcache *c = &vc[idx[k]];
+        if (c->x == VC_CLIPPED)
+            break;
+        pv[k].x_q4 = cx + c->x;
+        pv[k].y_q4 = cy + c->y;
+        pv[k].z = (uint32_t)c->z << 16;
+        area2 += recip_smul(b->x, c->y) - recip_smul(c->x, b->y);
+        minx = c->x < minx ? c->x : minx;
+        maxx = c->x > maxx ? c->x : maxx;
+        b = c;
+    }
+    if (k == count) {
+        *n = count;
+        const int r = area_test(f, area2, cx + minx, cx + maxx);
+        if (r == BUILD_DRAW && with_attrs)
+            for (k = 0; k < count; k++)
+                shade__vertex_attrs(f, o, m, idx[k], pv[k].a);
+        return r;
+    }
     uint8_t any = 0, all = 0xFF;
-    for (uint32_t k = 0; k < count; k++) {
+    for (k = 0; k < count; k++) {
         const vcache *c = &vc[idx[k]];
         const uint8_t code = c->x == VC_CLIPPED ? (uint8_t)c->y : 0;
         any |= code;
@@ -108,43 +146,25 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
     }
     if (all)
         return BUILD_SKIPPED; /* wholly outside one plane */
-    if (!any) {
-        const int32_t cx = 8 * f->w, cy = 8 * f->h;
-        for (uint32_t k = 0; k < count; k++) {
-            const vcache *c = &vc[idx[k]];
-            pv[k].x_q4 = cx + c->x;
-            pv[k].y_q4 = cy + c->y;
-            pv[k].z = (uint32_t)c->z << 16;
-            if (with_attrs)
-                shade__vertex_attrs(f, o, m, idx[k], pv[k].a);
-        }
-        *n = count;
-    } else {
-        int64_t eye[SHADE_MAX_POLY_VERTS][3];
-        int32_t attrs[SHADE_MAX_POLY_VERTS][MAX_ATTRS];
-        for (uint32_t k = 0; k < count; k++) {
-            shade__eye_point(o, shade__mesh_point(m, idx[k]), eye[k]);
-            if (with_attrs)
-                shade__vertex_attrs(f, o, m, idx[k], attrs[k]);
-        }
-        *n = shade__clip_polygon(f, (const int64_t(*)[3])eye, (const int32_t(*)[MAX_ATTRS])attrs, count, any,
-                                 with_attrs ? f->nattr : 0, pv);
-        if (*n == 0)
-            return BUILD_SKIPPED;
-        *clipped = 1;
+    int64_t eye[SHADE_MAX_POLY_VERTS][3];
+    int32_t attrs[SHADE_MAX_POLY_VERTS][MAX_ATTRS];
+    for (k = 0; k < count; k++) {
+        shade__eye_point(o, shade__mesh_point(m, idx[k]), eye[k]);
+        if (with_attrs)
+            shade__vertex_attrs(f, o, m, idx[k], attrs[k]);
     }
-    /* Twice the signed screen area (y runs down, so front faces come out negative). */
-    int64_t area2 = 0;
-    int32_t minx = INT32_MAX, maxx = INT32_MIN;
-    for (unsigned k = 0; k < *n; k++) {
+    *n = shade__clip_polygon(f, (const int64_t(*)[3])eye, (const int32_t(*)[MAX_ATTRS])attrs, count, any,
+                             with_attrs ? f->nattr : 0, pv);
+    if (*n == 0)
+        return BUILD_SKIPPED;
+    *clipped = 1;
+    area2 = 0;
+    minx = INT32_MAX, maxx = INT32_MIN;
+    for (k = 0; k < *n; k++) {
         const pvert *a = &pv[k], *b = &pv[k + 1 < *n ? k + 1 : 0];
         area2 += recip_smul(a->x_q4, b->y_q4) - recip_smul(b->x_q4, a->y_q4);
         minx = a->x_q4 < minx ? a->x_q4 : minx;
         maxx = a->x_q4 > maxx ? a->x_q4 : maxx;
     }
-    if (area2 == 0 || maxx <= 8 || minx > 16 * f->w - 8)
-        return BUILD_SKIPPED;
-    if (area2 > 0 && !(f->s->flags & SHADE_NO_CULL))
-        return BUILD_CULLED;
-    return BUILD_DRAW;
+    return area_test(f, area2, minx, maxx);
 }
