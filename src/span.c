@@ -570,6 +570,8 @@ ALWAYS_INLINE int ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t 
         ngon_span(f, acc, g, swap ? b : a, swap ? a : b, mode);
     edge_step(a, na);
     edge_step(b, na);
+    if (a->h.y_last != y && b->h.y_last != y)
+        return 1; /* most rows: both go on */
     uint16_t *link = &g->edges;
     for (unsigned k = 0; k < 2 && *link != NIL; k++) {
         rec_head *e = rec_in(pool, mode, *link);
