@@ -587,10 +587,9 @@ ALWAYS_INLINE int ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t 
     return 1;
 }
 
-ALWAYS_INLINE void ngon_row(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
+/* The general row: the crossings sorted, paired by the even-odd rule, every live edge stepped. */
+ALWAYS_INLINE void ngon_row_general(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
 {
-    if (g->monotone && ngon_row_monotone(f, acc, g, y, na, mode))
-        return;
     const nedge_rec *cross[CLIP_VERTS];
     unsigned nc = 0;
     for (uint16_t i = g->edges; i != NIL;) {
@@ -615,10 +614,34 @@ ALWAYS_INLINE void ngon_row(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsig
     }
 }
 
-/* One n-gon row function per mode, out of line for the same reason. */
-NOINLINE void ngon_row_flat(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row(f, acc, g, y, 0, SHADE_FLAT); }
-NOINLINE void ngon_row_gouraud(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row(f, acc, g, y, 3, SHADE_GOURAUD); }
-NOINLINE void ngon_row_phong(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row(f, acc, g, y, 6, SHADE_PHONG); }
+/* One general row function per mode, out of line: the rarer path, with its crossings' array. */
+NOINLINE void ngon_general_flat(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row_general(f, acc, g, y, 0, SHADE_FLAT); }
+NOINLINE void ngon_general_gouraud(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row_general(f, acc, g, y, 3, SHADE_GOURAUD); }
+NOINLINE void ngon_general_phong(frame *f, rowacc *acc, ngon_rec *g, int32_t y) { ngon_row_general(f, acc, g, y, 6, SHADE_PHONG); }
+
+/* The n-gons' list on one row (active.c keeps it apart from the triangles'), each n-gon's row
+ * and its retirement after its last. */
+ALWAYS_INLINE void ngon_list(frame *f, rowacc *acc, int32_t y, unsigned na, shade_shading mode)
+{
+    uint16_t prev = NIL;
+    for (uint16_t i = f->head_ngon; i != NIL;) {
+        ngon_rec *g = rec_in(f->pool, mode, i);
+        const uint16_t next = g->h.next;
+        if (!g->monotone || !ngon_row_monotone(f, acc, g, y, na, mode))
+            (mode == SHADE_FLAT ? ngon_general_flat : mode == SHADE_GOURAUD ? ngon_general_gouraud : ngon_general_phong)(f, acc, g, y);
+        if (g->h.y_last == y)
+            shade__retire_rec(f, &f->head_ngon, prev, i);
+        else
+            prev = i;
+        i = next;
+    }
+}
+
+/* One per mode, out of line: inlined, its rows would share the walker's registers with the
+ * triangles' (and each format's walker would repeat it). */
+NOINLINE void ngon_list_flat(frame *f, rowacc *acc, int32_t y) { ngon_list(f, acc, y, 0, SHADE_FLAT); }
+NOINLINE void ngon_list_gouraud(frame *f, rowacc *acc, int32_t y) { ngon_list(f, acc, y, 3, SHADE_GOURAUD); }
+NOINLINE void ngon_list_phong(frame *f, rowacc *acc, int32_t y) { ngon_list(f, acc, y, 6, SHADE_PHONG); }
 
 /* ---- the row ---------------------------------------------------------------------------- */
 
@@ -628,31 +651,25 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
     uint8_t *const pool = f->pool; /* the records lie a constant apart (work.c sets f->rec_stride so) */
     light_cache lc;
     lc.object = -1;
-    for (unsigned list = 0; list < 2; list++) { /* the triangles', then the n-gons' (active.c) */
-    uint16_t *const head = list ? &f->head_ngon : &f->head_rec;
     uint16_t prev = NIL;
-    for (uint16_t i = *head; i != NIL;) {
+    for (uint16_t i = f->head_rec; i != NIL;) { /* the triangles, then the n-gons (active.c) */
         rec_head *h = rec_in(pool, mode, i);
         const uint16_t next = h->next;
         int done; /* its last row: retire it */
         if (h->kind == REC_TRI) {
             done = tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp);
         } else {
-            if (h->kind == REC_TINY)
-                tiny_row(&acc, f->row, f->zrow, (tiny_rec *)h, y, bpp);
-            else
-                (mode == SHADE_FLAT      ? ngon_row_flat
-                 : mode == SHADE_GOURAUD ? ngon_row_gouraud
-                                         : ngon_row_phong)(f, &acc, (ngon_rec *)h, y);
+            tiny_row(&acc, f->row, f->zrow, (tiny_rec *)h, y, bpp);
             done = h->y_last == y;
         }
         if (done)
-            shade__retire_rec(f, head, prev, i);
+            shade__retire_rec(f, &f->head_rec, prev, i);
         else
             prev = i;
         i = next;
     }
-    }
+    if (f->head_ngon != NIL)
+        (mode == SHADE_FLAT ? ngon_list_flat : mode == SHADE_GOURAUD ? ngon_list_gouraud : ngon_list_phong)(f, &acc, y);
     f->touch_lo = acc.lo;
     f->touch_hi = acc.hi;
     f->st.spans += acc.spans;
