@@ -229,7 +229,9 @@ static void test_recip_div_shl(void **state)
         cases++;
     }
     assert_true(cases > 1000000);
-    const shade_recip one = recip_of(1), big = recip_of(UINT64_C(1) << 39);
+    /* the ends of its range: sh - t = 1 and 62 */
+    const shade_recip one = recip_of(1), big = recip_of((UINT64_C(1) << 30) + 1);
+    assert_true(one.sh - 31 == 1 && big.sh == 62);
     assert_true(recip_div_shl(INT32_MAX, 31, one) == recip_div((int64_t)INT32_MAX << 31, one));
     assert_true(recip_div_shl(-INT32_MAX, 0, big) == recip_div(-(int64_t)INT32_MAX, big));
 }
