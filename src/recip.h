@@ -69,6 +69,9 @@ static inline int64_t recip_smul(int32_t a, int32_t b)
 #if defined(__ARM_ARCH_6M__)
     return recip_smul_halves(a, b);
 #elif defined(__arm__) && defined(__ARM_ARCH_ISA_THUMB) && __ARM_ARCH_ISA_THUMB >= 2
+    /* one SMULL: where GCC knew a factor was not negative it made a UMULL and an MLA of the
+     * signed product (an385 Gouraud 115.9 -> 114.3 instructions a covered pixel). A value,
+     * nothing else: GCC may move or drop it like any expression. */
     uint32_t lo, hi;
     __asm__("smull %0, %1, %2, %3" : "=r"(lo), "=r"(hi) : "r"(a), "r"(b));
     return (int64_t)((uint64_t)hi << 32 | lo);

@@ -321,9 +321,10 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
         const shade_recip rdy = recip_of((uint64_t)dy);
         const unsigned na = f->nattr;
         if (off < 16) { /* the usual case, the edge's top within a row above its first */
-            /* step_edge_delta_start's values, each difference's scale taken out of its 64-bit
-             * numerator (recip_div_shl): x's 2^12 (q28_4 to q16_16), depth's 2^16 (a vertex's
-             * depth is whole z16: vertex.c), Gouraud's none (intensities below 2^24) */
+            /* step_edge_delta_start's values, exactly, with each numerator's scale taken out
+             * of it (recip_div_shl): 16 for a row times x's 2^12 (q28_4 to q16_16), depth's
+             * 2^16 (a vertex's depth is whole z16: vertex.c) and Gouraud's 1 (intensities
+             * below 2^24), so t is 16, 20 and 4 */
             const int64_t dx = recip_div_shl(bot->x_q4 - top->x_q4, 16, rdy);
             e->dx_q16 = (int32_t)(uint32_t)dx;
             e->x_q16 = (int32_t)(uint32_t)((int64_t)top->x_q4 * 4096 + shade_asr64(dx * off, 4));
