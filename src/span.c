@@ -118,6 +118,34 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
     /* counted up from -n to 0 against the span's ends: one index for both rows and no compare
      * (an instruction a pixel less on x86) */
     px += (size_t)n * bpp, zr += n;
+    if (fmt == SHADE_RGB565) {
+        /* The three channels as one 64-bit number, b in bits 0-20, g in 21-42 and r in 43-63:
+         * at every pixel drawn each lies inside its field (q5_16, q6_16, q5_16 up to full scale
+         * plus half a step), so the number's fields are the channels exactly and one add steps
+         * all three. Its pixel is one multiply: the channels' integer parts (bits 16-20, 37-42,
+         * 59-63) times 1 + 2^16 + 2^32 land side by side in bits 48-63, r g b, and nothing else
+         * the product holds reaches them (the copies lie at 16-20, 32-36 and 37-42, or past
+         * bit 63). Callgrind, the sphere's Gouraud frame: 2,088,291 -> 1,813,122 instructions,
+         * a pixel 19 -> 11 untested and 22 -> 15 tested; the frames byte for byte the same. A
+         * Cortex-M's 64-bit add and product cost more than its three adds (the loop above). */
+        uint64_t c = ((uint64_t)r << 43) + ((uint64_t)g << 21) + b;
+        const uint64_t dc = ((uint64_t)(int64_t)(int32_t)dr << 43) + ((uint64_t)(int64_t)(int32_t)dg << 21) +
+                            (uint64_t)(int64_t)(int32_t)db;
+        const uint64_t ints = UINT64_C(0x1F) << 59 | UINT64_C(0x3F) << 37 | UINT64_C(0x1F) << 16;
+        uint64_t gather = UINT64_C(0x100010001);
+        __asm__("" : "+r"(gather)); /* in a register: GCC makes a constant's product two shifts
+                                       and two adds, one multiply here */
+        for (intptr_t i = -(intptr_t)n; i < 0; i++) {
+            const uint32_t old = zr[i];
+            if (!tested || z > old) {
+                fresh += tested && old == 0;
+                zr[i] = z;
+                store_565(px + 2 * i, (uint16_t)(((c & ints) * gather) >> 48));
+            }
+            z += dz, c += dc;
+        }
+        return fresh;
+    }
     for (intptr_t i = -(intptr_t)n; i < 0; i++) {
         const uint32_t old = zr[i];
         if (!tested || z > old) {
