@@ -265,14 +265,19 @@ RECIP_DIV_INLINE int64_t recip_div(int64_t n, shade_recip r)
     return n < 0 ? -(int64_t)q : (int64_t)q;
 }
 
+/* |v| as unsigned, defined for INT32_MIN too. */
+static inline uint32_t recip_mag32(int32_t v)
+{
+    return v < 0 ? 0u - (uint32_t)v : (uint32_t)v;
+}
+
 /* recip_div(a 2^t, r) for |a| < 2^31 and sh - t in [1, 62], from one 32 x 32-bit product:
  * a 2^t m / 2^sh rounded is a m / 2^(sh - t) rounded, exactly (both are floor((a 2^t m +
  * 2^(sh - 1)) / 2^sh)), where recip_div's 64-bit numerator takes two products and a longer
  * shift on a Cortex-M. tests/test_step.c holds the two to each other. */
 static inline int64_t recip_div_shl(int32_t a, unsigned t, shade_recip r)
 {
-    const uint32_t u = a < 0 ? 0u - (uint32_t)a : (uint32_t)a;
-    const uint64_t q = recip_shr_round(recip_umul(u, r.m), r.sh - t);
+    const uint64_t q = recip_shr_round(recip_umul(recip_mag32(a), r.m), r.sh - t);
     return a < 0 ? -(int64_t)q : (int64_t)q;
 }
 

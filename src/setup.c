@@ -81,11 +81,6 @@ void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, i
     }
 }
 
-static inline uint32_t mag32(int32_t v)
-{
-    return v < 0 ? 0u - (uint32_t)v : (uint32_t)v;
-}
-
 /* Gradients past this (a sliver of almost no area) are cut to it, so that the products with
  * offsets below 2^19 stay in 64 bits; such a triangle covers next to no pixel centres. */
 #define GRAD_MAX (INT64_C(1) << 42)
@@ -174,7 +169,7 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
      * differences' magnitudes: below GRAD_MAX = 2^42 when S < 16 |den|, as for all but
      * slivers, whose gradients alone then take the tests (on a Cortex-M, where they cost
      * eight 64-bit compares a triangle; a host's branch would only add) */
-    if ((int64_t)(mag32(dx[0]) + mag32(dx[1]) + mag32(dy[0]) + mag32(dy[1])) < 16 * (den < 0 ? -den : den))
+    if ((int64_t)(recip_mag32(dx[0]) + recip_mag32(dx[1]) + recip_mag32(dy[0]) + recip_mag32(dy[1])) < 16 * (den < 0 ? -den : den))
         cut = NULL;
 #endif
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
@@ -287,7 +282,9 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
     uint16_t head = NIL;
     int32_t y_last = -1;
     /* Gouraud: a vertex within CLAMP_MARGIN of 0 or full scale, one unsigned compare each, as
-     * for a triangle; the bounds in locals, as the records' stores below could change f's */
+     * for a triangle; the bounds in locals, as the records' stores below could change f's.
+     * (tri_setup keeps its own form, short-circuit over its three vertices: this loop shared
+     * with it measured worse, M3 sphere 49.4 -> 49.7.) */
     uint8_t clamp = 0;
     if (f->s->shading == SHADE_GOURAUD) {
         uint32_t span[3];
