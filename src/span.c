@@ -302,17 +302,13 @@ static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
 /* One span of the scene's mode in format fmt: v[] holds the depth and the mode's values at
  * its first pixel, then their steps (frame.h, TRI_VALS). A span outside the hull of what this
  * row has drawn so far takes its mode's untested loop. */
-ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
-                        const uint32_t *v, shade_shading mode, shade_format fmt, unsigned bpp)
+ALWAYS_INLINE void fill_body(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
+                             const uint32_t *v, int fresh_row, shade_shading mode, shade_format fmt, unsigned bpp)
 {
     const unsigned nv = TRI_VALS(shade__attrs_for(mode));
     const uint32_t z = v[0], dz = v[nv], *a = v + 1, *da = v + nv + 1;
     uint8_t *px = f->row + (size_t)x * bpp;
     uint32_t *zr = f->zrow + x;
-    const int fresh_row = x >= acc->hi || x + n <= acc->lo;
-    acc->lo = x < acc->lo ? x : acc->lo;
-    acc->hi = x + n > acc->hi ? x + n : acc->hi;
-    acc->spans++;
     if (mode == SHADE_FLAT) {
         if (fresh_row) {
             (void)flat_loop(px, zr, n, z, dz, h->flat_px, fmt, bpp, 0);
@@ -354,6 +350,38 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
         acc->tested += (uint32_t)n;
         acc->tfresh += phong_loop(px, zr, n, z, dz, a, da, &f->obj[h->object], h->object, lc, fmt, bpp);
     }
+}
+
+/* A flat or Gouraud span that needs the depth test or the clamp, out of line: inlined, these
+ * loops would share the walker's registers with the common untested span's and push its
+ * values onto the stack. */
+static __attribute__((noinline)) void fill_rare(frame *f, rowacc *acc, const rec_head *h, int32_t x, int32_t n,
+                                                const uint32_t *v, int fresh_row)
+{
+#define FILL_FORMATS(mode)                                                                                 \
+    switch (f->format) {                                                                                   \
+    case SHADE_GRAY8: fill_body(f, acc, NULL, h, x, n, v, fresh_row, mode, SHADE_GRAY8, 1); break;         \
+    case SHADE_RGB565: fill_body(f, acc, NULL, h, x, n, v, fresh_row, mode, SHADE_RGB565, 2); break;       \
+    default: fill_body(f, acc, NULL, h, x, n, v, fresh_row, mode, SHADE_RGB888, 3); break;                 \
+    }
+    if (f->s->shading == SHADE_FLAT)
+        FILL_FORMATS(SHADE_FLAT)
+    else
+        FILL_FORMATS(SHADE_GOURAUD)
+#undef FILL_FORMATS
+}
+
+ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
+                        const uint32_t *v, shade_shading mode, shade_format fmt, unsigned bpp)
+{
+    const int fresh_row = x >= acc->hi || x + n <= acc->lo;
+    acc->lo = x < acc->lo ? x : acc->lo;
+    acc->hi = x + n > acc->hi ? x + n : acc->hi;
+    acc->spans++;
+    if (mode != SHADE_PHONG && (!fresh_row || (mode == SHADE_GOURAUD && h->clamp)))
+        fill_rare(f, acc, h, x, n, v, fresh_row);
+    else
+        fill_body(f, acc, lc, h, x, n, v, fresh_row, mode, fmt, bpp);
 }
 
 /* ---- triangles -------------------------------------------------------------------------- */
