@@ -86,6 +86,8 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     if (f->s->shading == SHADE_FLAT) {
         const uint32_t rgb = shade__flat_colour(f, oi, p); /* 0x00RRGGBB */
         shade_pack_pixel(h->flat_px, f->format, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
+        if (f->format == SHADE_RGB565) /* twice, for a host's two-pixel stores (span.c) */
+            memcpy(h->flat_px + 2, h->flat_px, 2);
     }
     tri_box b;
     if (n == 3 && shade__tiny_centres(f, pv, &b)) {

@@ -59,6 +59,30 @@ ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
     store_565(px, (uint16_t)word_565(r, g, b));
 }
 
+/* A host (little-endian, not a Cortex-M) stores an untested span's pixels two at a time: it
+ * stores 8 bytes anywhere, where a Cortex-M0 cannot store unaligned at all. Two depths are
+ * one 64-bit number, the first in the low half, and one 64-bit add steps both: with D the
+ * true step of two pixels, hi 2^32 + lo + D 2^32 + D = (hi + D) 2^32 + (lo + D), whose halves
+ * are the next pair's exactly as long as lo + D lies in [0, 2^32), which it does at every
+ * pixel of the span (depth stays in range there). Past the span's end the sum may carry,
+ * unread. A span of three pixels or more has a true step below 2^31 (its depths differ by
+ * less than 2^32 over two steps), so dz as int32 is it; a span of two adds the step once,
+ * after its only store. */
+#if !defined(__arm__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+#define WIDE_STORES 1
+ALWAYS_INLINE uint64_t wide_pair(uint32_t z, uint32_t dz)
+{
+    return (uint64_t)z | (uint64_t)(z + dz) << 32;
+}
+ALWAYS_INLINE uint64_t wide_depth_step(uint32_t dz)
+{
+    const uint64_t d = (uint64_t)(2 * (int64_t)(int32_t)dz);
+    return (d << 32) + d;
+}
+#else
+#define WIDE_STORES 0
+#endif
+
 /* ---- the three span loops: a tested one returns the pixels it covered first, an untested
  * one 0 (its caller counts the span's n) ----------------------------------------------------- */
 
@@ -75,6 +99,27 @@ ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t 
     uint16_t c16; /* an RGB565 pixel's two bytes, one halfword store */
     memcpy(&c16, c, 2);
     uint32_t fresh = 0;
+#if WIDE_STORES
+    if (fmt == SHADE_RGB565 && !tested) {
+        /* two pixels a step: their depths in one 8-byte store, their pixels in one 4-byte one
+         * (wide_pair, wide_depth_step); an odd pixel first */
+        if (n & 1) {
+            *zr++ = z, z += dz;
+            ROW_STORE16(px, c16), px += 2;
+        }
+        uint32_t c32; /* the pixel twice (active.c) */
+        memcpy(&c32, pix, 4);
+        uint64_t zz = wide_pair(z, dz);
+        const uint64_t dzz = wide_depth_step(dz);
+        const size_t pairs = (uint32_t)n >> 1;
+        px += pairs * 4, zr += pairs * 2;
+        for (intptr_t i = -(intptr_t)pairs; i < 0; i++, zz += dzz) {
+            memcpy(zr + 2 * i, &zz, 8);
+            memcpy(px + 4 * i, &c32, 4);
+        }
+        return 0;
+    }
+#endif
     px += (size_t)n * bpp, zr += n; /* counted up to 0, as gouraud_loop is */
     for (intptr_t i = -(intptr_t)n; i < 0; i++, z += dz) {
         const uint32_t old = zr[i];
@@ -90,6 +135,38 @@ ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t 
     }
     return fresh;
 }
+
+#if !defined(__arm__)
+/* A host's Gouraud RGB565 channels as one 64-bit number, b in bits 0-20, g in 21-42 and r in
+ * 43-63: at every pixel drawn each lies inside its field (q5_16, q6_16, q5_16 up to full scale
+ * plus half a step), so the number's fields are the channels exactly and one add steps all
+ * three (a step's channels as signed: the sum is the channels' own, modulo 2^64). Its pixel
+ * is one multiply: the channels' integer parts (bits 16-20, 37-42, 59-63) times
+ * 1 + 2^16 + 2^32 land side by side in bits 48-63, r g b, and nothing else the product holds
+ * reaches them (the copies lie at 16-20, 32-36 and 37-42, or past bit 63). Callgrind, the
+ * sphere's Gouraud frame: 2,088,291 -> 1,813,122 instructions, a pixel 19 -> 11 untested and
+ * 22 -> 15 tested; the frames byte for byte the same. A Cortex-M's 64-bit add and product
+ * cost more than its three adds (gouraud_loop). */
+ALWAYS_INLINE uint64_t g565_pack(uint32_t r, uint32_t g, uint32_t b)
+{
+    return ((uint64_t)(int64_t)(int32_t)r << 43) + ((uint64_t)(int64_t)(int32_t)g << 21) +
+           (uint64_t)(int64_t)(int32_t)b;
+}
+
+/* 1 + 2^16 + 2^32, in a register: GCC makes a constant's product two shifts and two adds */
+ALWAYS_INLINE uint64_t g565_gather(void)
+{
+    uint64_t gather = UINT64_C(0x100010001);
+    __asm__("" : "+r"(gather));
+    return gather;
+}
+
+ALWAYS_INLINE uint32_t g565_word(uint64_t c, uint64_t gather)
+{
+    const uint64_t ints = UINT64_C(0x1F) << 59 | UINT64_C(0x3F) << 37 | UINT64_C(0x1F) << 16;
+    return (uint32_t)(((c & ints) * gather) >> 48);
+}
+#endif
 
 /* Gouraud: I_p steps by the constant (I_b - I_a) / (x_b - x_a) per pixel. Depth and intensities
  * step in wrapping unsigned arithmetic: inside the span they stay in range, and the step past
@@ -115,32 +192,41 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
         z += dz, r += dr, g += dg, b += db;
     }
 #else
+#if WIDE_STORES
+    if (fmt == SHADE_RGB565 && !tested) { /* two pixels a step, as flat_loop's */
+        uint64_t c = g565_pack(r, g, b);
+        const uint64_t dc = g565_pack(dr, dg, db), dc2 = 2 * dc, gather = g565_gather();
+        if (n & 1) {
+            *zr++ = z, z += dz;
+            store_565(px, (uint16_t)g565_word(c, gather)), px += 2;
+            c += dc;
+        }
+        uint64_t zz = wide_pair(z, dz);
+        const uint64_t dzz = wide_depth_step(dz);
+        const size_t pairs = (uint32_t)n >> 1;
+        px += pairs * 4, zr += pairs * 2;
+        for (intptr_t i = -(intptr_t)pairs; i < 0; i++, zz += dzz, c += dc2) {
+            memcpy(zr + 2 * i, &zz, 8);
+            /* the first pixel's word in the high half: most significant byte first once swapped */
+            const uint32_t w = __builtin_bswap32(g565_word(c, gather) << 16 | g565_word(c + dc, gather));
+            memcpy(px + 4 * i, &w, 4);
+        }
+        return 0;
+    }
+#endif
     /* counted up from -n to 0 against the span's ends: one index for both rows and no compare
      * (an instruction a pixel less on x86) */
     px += (size_t)n * bpp, zr += n;
     if (fmt == SHADE_RGB565) {
-        /* The three channels as one 64-bit number, b in bits 0-20, g in 21-42 and r in 43-63:
-         * at every pixel drawn each lies inside its field (q5_16, q6_16, q5_16 up to full scale
-         * plus half a step), so the number's fields are the channels exactly and one add steps
-         * all three. Its pixel is one multiply: the channels' integer parts (bits 16-20, 37-42,
-         * 59-63) times 1 + 2^16 + 2^32 land side by side in bits 48-63, r g b, and nothing else
-         * the product holds reaches them (the copies lie at 16-20, 32-36 and 37-42, or past
-         * bit 63). Callgrind, the sphere's Gouraud frame: 2,088,291 -> 1,813,122 instructions,
-         * a pixel 19 -> 11 untested and 22 -> 15 tested; the frames byte for byte the same. A
-         * Cortex-M's 64-bit add and product cost more than its three adds (the loop above). */
-        uint64_t c = ((uint64_t)r << 43) + ((uint64_t)g << 21) + b;
-        const uint64_t dc = ((uint64_t)(int64_t)(int32_t)dr << 43) + ((uint64_t)(int64_t)(int32_t)dg << 21) +
-                            (uint64_t)(int64_t)(int32_t)db;
-        const uint64_t ints = UINT64_C(0x1F) << 59 | UINT64_C(0x3F) << 37 | UINT64_C(0x1F) << 16;
-        uint64_t gather = UINT64_C(0x100010001);
-        __asm__("" : "+r"(gather)); /* in a register: GCC makes a constant's product two shifts
-                                       and two adds, one multiply here */
+        /* the three channels as one number (g565_pack) */
+        uint64_t c = g565_pack(r, g, b);
+        const uint64_t dc = g565_pack(dr, dg, db), gather = g565_gather();
         for (intptr_t i = -(intptr_t)n; i < 0; i++) {
             const uint32_t old = zr[i];
             if (!tested || z > old) {
                 fresh += tested && old == 0;
                 zr[i] = z;
-                store_565(px + 2 * i, (uint16_t)(((c & ints) * gather) >> 48));
+                store_565(px + 2 * i, (uint16_t)g565_word(c, gather));
             }
             z += dz, c += dc;
         }
