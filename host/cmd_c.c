@@ -70,6 +70,27 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
     fprintf(f, "};\n\nstatic const shade_vec3_q14 %s_normals[%u] = {\n", name, me->vertex_count);
     for (uint32_t i = 0; i < me->vertex_count; i++)
         fprintf(f, "    {%d, %d, %d},\n", me->normals[i].x, me->normals[i].y, me->normals[i].z);
+    /* the face normals as the renderer would find them from these very positions (quantised
+     * ones give slightly different directions), so the frames are the same with them */
+    shade_vec3_q14 *fnrm = calloc(me->polygon_count ? me->polygon_count : 1, sizeof *fnrm);
+    shade_vec3_q15 *q15 = quantise ? calloc(me->vertex_count, sizeof *q15) : NULL;
+    if (!fnrm || (quantise && !q15)) {
+        fprintf(stderr, "mesh2c: out of memory\n");
+        exit(1);
+    }
+    shade_mesh qm = *me;
+    if (quantise) {
+        for (uint32_t i = 0; i < me->vertex_count; i++)
+            q15[i] = (shade_vec3_q15){to_q15(me->positions[i].x, extent), to_q15(me->positions[i].y, extent),
+                                      to_q15(me->positions[i].z, extent)};
+        qm.positions = NULL, qm.positions_q15 = q15, qm.extent_q16 = extent;
+    }
+    shade_face_normals(&qm, fnrm);
+    fprintf(f, "};\n\nstatic const shade_vec3_q14 %s_face_normals[%u] = {\n", name, me->polygon_count ? me->polygon_count : 1);
+    for (uint32_t p = 0; p < me->polygon_count; p++)
+        fprintf(f, "    {%d, %d, %d},\n", fnrm[p].x, fnrm[p].y, fnrm[p].z);
+    free(fnrm);
+    free(q15);
     fprintf(f, "};\n\nstatic const uint16_t %s_indices[%u] = {\n", name, nidx);
     for (uint32_t i = 0; i < nidx; i++)
         fprintf(f, "%s%u,%s", i % 12 == 0 ? "    " : " ", me->indices[i], i % 12 == 11 || i + 1 == nidx ? "\n" : "");
@@ -85,7 +106,8 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
         fprintf(f, "    .positions_q15 = %s_positions_q15,\n    .extent_q16 = %d,\n", name, extent);
     else
         fprintf(f, "    .positions = %s_positions,\n", name);
-    fprintf(f, "    .normals = %s_normals,\n    .indices = %s_indices,\n", name, name);
+    fprintf(f, "    .normals = %s_normals,\n    .face_normals = %s_face_normals,\n    .indices = %s_indices,\n", name,
+            name, name);
     if (!uniform)
         fprintf(f, "    .poly_start = %s_poly_start,\n", name);
     else
@@ -97,6 +119,7 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
 static size_t mesh_flash(const shade_mesh *me, int quantise)
 {
     return me->vertex_count * ((quantise ? sizeof(shade_vec3_q15) : sizeof(shade_vec3)) + sizeof(shade_vec3_q14)) +
+           me->polygon_count * sizeof(shade_vec3_q14) +
            shade_mesh_poly_first(me, me->polygon_count) * 2u + (uniform_poly_size(me) ? 0 : (me->polygon_count + 1u) * 4u);
 }
 

@@ -366,6 +366,8 @@ int mesh_raw_build(mesh_raw *r, const mesh_options *opt, uint64_t file_end, host
         info->own_normals = all_vn;
         if (!all_vn && !fn && !shapes_compute_normals(out))
             rc = mesh_raw_fail(r, file_end, "out of memory");
+        if (rc == 0 && !out->face_normals && !shapes_face_normals(out))
+            rc = mesh_raw_fail(r, file_end, "out of memory");
         if (rc == 0 && shade_mesh_check(&out->mesh) != 0)
             rc = mesh_raw_fail(r, file_end, "internal error: the converted mesh does not check out");
         if (rc)

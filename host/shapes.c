@@ -37,9 +37,21 @@ void shapes_free(host_mesh *m)
 {
     free(m->positions);
     free(m->normals);
+    free(m->face_normals);
     free(m->indices);
     free(m->poly_start);
     memset(m, 0, sizeof *m);
+}
+
+int shapes_face_normals(host_mesh *o)
+{
+    free(o->face_normals);
+    o->face_normals = calloc(o->mesh.polygon_count ? o->mesh.polygon_count : 1, sizeof *o->face_normals);
+    o->mesh.face_normals = o->face_normals;
+    if (!o->face_normals)
+        return 0;
+    shade_face_normals(&o->mesh, o->face_normals);
+    return 1;
 }
 
 int shapes_compute_normals(host_mesh *o)
@@ -49,7 +61,7 @@ int shapes_compute_normals(host_mesh *o)
         return 0;
     shade_vertex_normals(&o->mesh, sum, o->normals);
     free(sum);
-    return 1;
+    return shapes_face_normals(o);
 }
 
 static void set_pos(shade_vec3 *p, double x, double y, double z)

@@ -9,6 +9,7 @@ typedef struct host_mesh {
     shade_mesh mesh;        /* points into the arrays below */
     shade_vec3 *positions;
     shade_vec3_q14 *normals;
+    shade_vec3_q14 *face_normals; /* the mesh's face_normals, or NULL */
     uint16_t *indices;
     uint32_t *poly_start;   /* NULL for all-triangle meshes */
 } host_mesh;
@@ -23,8 +24,12 @@ int shapes_sphere(host_mesh *out, unsigned stacks, unsigned sectors);
 int shapes_torus(host_mesh *out, double R, double r, unsigned rings, unsigned sides);
 /* A cube of half-size 1 with 8 shared vertices and 6 quads (textbook normals round its corners). */
 int shapes_cube(host_mesh *out);
-/* Fills out->mesh.normals with the textbook normals of the mesh's polygons. */
+/* Fills out->mesh.normals with the textbook normals of the mesh's polygons, and gives it its
+ * face normals (shapes_face_normals). 0 when out of memory. */
 int shapes_compute_normals(host_mesh *out);
+/* Gives out->mesh the face normals flat shading would find every frame (shade_face_normals),
+ * in out->face_normals. 0 when out of memory. */
+int shapes_face_normals(host_mesh *out);
 void shapes_free(host_mesh *m);
 
 /* A double in q16_16, rounded to nearest, saturated to the range. */

@@ -81,6 +81,15 @@ int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out
     return shade_unit_q14(n[0], n[1], n[2], out);
 }
 
+void shade_face_normals(const shade_mesh *m, shade_vec3_q14 *out)
+{
+    for (uint32_t p = 0; p < m->polygon_count; p++) {
+        int64_t n[3];
+        shade__face_normal_raw(m, p, n);
+        shade__unit_fast_q14(n[0], n[1], n[2], &out[p]);
+    }
+}
+
 void shade_vertex_normals(const shade_mesh *m, shade_normal_sum *sum, shade_vec3_q14 *out)
 {
     for (uint32_t v = 0; v < m->vertex_count; v++)

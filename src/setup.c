@@ -377,10 +377,14 @@ uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p)
 {
     const objstate *o = &f->obj[oi];
     const shade_mesh *m = f->s->objects[oi].mesh;
-    int64_t raw[3];
     shade_vec3_q14 n;
-    shade__face_normal_raw(m, p, raw);
-    shade__unit_fast_q14(raw[0], raw[1], raw[2], &n);
+    if (m->face_normals) { /* stored: shade_face_normals, the same values as below */
+        n = m->face_normals[p];
+    } else {
+        int64_t raw[3];
+        shade__face_normal_raw(m, p, raw);
+        shade__unit_fast_q14(raw[0], raw[1], raw[2], &n);
+    }
     n = shade__eye_normal(o, n);
     uint32_t r, g, b;
     if (o->phong_fast) { /* directional lights, viewer at infinity: the vertices' fast model */

@@ -112,6 +112,45 @@ static void test_point_light_local_viewer(void **state)
     check_scene("torus point", scene_torus_point, 1024, 768);
 }
 
+/* A mesh's stored face normals (shade_face_normals) are what flat shading finds without
+ * them, so the frame is the same byte for byte; and they are what it lights (a stored normal
+ * turned round changes its polygon's colour). */
+static void test_stored_face_normals(void **state)
+{
+    (void)state;
+    for (int sc = 0; sc < 2; sc++)
+        for (int fm = 0; fm < 2; fm++) {
+            const shade_format fmt = fm ? SHADE_RGB565 : SHADE_RGB888;
+            host_scene hs;
+            assert_true(sc ? scene_reference(&hs, SHADE_FLAT) : scene_demo(&hs, SHADE_FLAT, 320, 240));
+            host_image stored = {0}, found = {0}, turned = {0};
+            assert_int_equal(fu_render(&hs.scene, 320, 240, fmt, &stored, NULL), SHADE_OK);
+            for (unsigned i = 0; i < hs.mesh_count; i++) {
+                assert_non_null(hs.meshes[i].mesh.face_normals);
+                hs.meshes[i].mesh.face_normals = NULL;
+            }
+            assert_int_equal(fu_render(&hs.scene, 320, 240, fmt, &found, NULL), SHADE_OK);
+            const size_t bytes = 320u * 240u * shade_format_bytes(fmt);
+            assert_memory_equal(stored.pixels, found.pixels, bytes);
+            for (unsigned i = 0; i < hs.mesh_count; i++) {
+                host_mesh *hm = &hs.meshes[i];
+                hm->mesh.face_normals = hm->face_normals;
+                for (uint32_t p = 0; p < hm->mesh.polygon_count; p++)
+                    hm->face_normals[p].x = (int16_t)-hm->face_normals[p].x, hm->face_normals[p].y = (int16_t)-hm->face_normals[p].y,
+                    hm->face_normals[p].z = (int16_t)-hm->face_normals[p].z;
+            }
+            assert_int_equal(fu_render(&hs.scene, 320, 240, fmt, &turned, NULL), SHADE_OK);
+            size_t differ = 0;
+            for (size_t b = 0; b < bytes; b++)
+                differ += stored.pixels[b] != turned.pixels[b];
+            print_message("%s %s: stored and found face normals give the same frame; turned round, %zu bytes differ\n",
+                          sc ? "sphere" : "demo", fm ? "rgb565" : "rgb888", differ);
+            assert_true(differ > bytes / 20);
+            image_free(&stored), image_free(&found), image_free(&turned);
+            scene_free(&hs);
+        }
+}
+
 /* The three pixel formats carry the same frame: gray8 and RGB565 are RGB888 packed, each
  * checked against its formula written out here. Gouraud's RGB565 is the exception: its spans
  * step the channels in the fields' own units and round the intensity itself to the nearest
@@ -207,6 +246,7 @@ int main(void)
         cmocka_unit_test(test_reference_sphere),
         cmocka_unit_test(test_tiny_triangles),
         cmocka_unit_test(test_point_light_local_viewer),
+        cmocka_unit_test(test_stored_face_normals),
         cmocka_unit_test(test_formats_agree),
         cmocka_unit_test(test_rgb565_rounding),
     };

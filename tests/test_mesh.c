@@ -62,6 +62,7 @@ static double worst_error(const host_mesh *hm)
 static void make_mesh(host_mesh *hm, const double (*pos)[3], uint32_t nv, const uint16_t *idx,
                       uint32_t np, uint8_t size)
 {
+    memset(hm, 0, sizeof *hm);
     hm->positions = calloc(nv, sizeof *hm->positions);
     hm->normals = calloc(nv, sizeof *hm->normals);
     hm->indices = calloc((size_t)np * size, sizeof *hm->indices);
@@ -144,6 +145,79 @@ static void test_sphere(void **state)
     shapes_free(&hm);
 }
 
+/* The unit face normal written out in doubles: Newell's sum over the polygon's edges. */
+static void newell_unit(const shade_mesh *m, uint32_t p, double out[3])
+{
+    const uint32_t first = shade_mesh_poly_first(m, p), n = shade_mesh_poly_count(m, p);
+    double s[3] = {0, 0, 0};
+    for (uint32_t k = 0; k < n; k++) {
+        const uint16_t ia = m->indices[first + k], ib = m->indices[first + (k + 1) % n];
+        double a[3], b[3];
+        if (m->positions) {
+            a[0] = m->positions[ia].x, a[1] = m->positions[ia].y, a[2] = m->positions[ia].z;
+            b[0] = m->positions[ib].x, b[1] = m->positions[ib].y, b[2] = m->positions[ib].z;
+        } else {
+            a[0] = m->positions_q15[ia].x, a[1] = m->positions_q15[ia].y, a[2] = m->positions_q15[ia].z;
+            b[0] = m->positions_q15[ib].x, b[1] = m->positions_q15[ib].y, b[2] = m->positions_q15[ib].z;
+        }
+        s[0] += (a[1] - b[1]) * (a[2] + b[2]);
+        s[1] += (a[2] - b[2]) * (a[0] + b[0]);
+        s[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    const double len = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
+    for (int c = 0; c < 3; c++)
+        out[c] = len > 0 ? s[c] / len : 0;
+}
+
+/* shade_face_normals: unit, within a unit in the last place of the double formula, on
+ * triangles and n-gons, q16 and quantised positions, and a zero vector for no area. */
+static void test_face_normals(void **state)
+{
+    (void)state;
+    host_mesh sphere, torus, cube;
+    assert_true(shapes_sphere(&sphere, 12, 24));
+    assert_true(shapes_torus(&torus, 1.0, 0.35, 16, 10));
+    assert_true(shapes_cube(&cube));
+    const shade_mesh *ms[3] = {&sphere.mesh, &torus.mesh, &cube.mesh};
+    double worst = 0;
+    uint32_t checked = 0;
+    for (int k = 0; k < 3; k++) {
+        const shade_mesh *m = ms[k];
+        assert_non_null(m->face_normals); /* the shapes give their meshes them */
+        shade_vec3_q14 *fn = calloc(m->polygon_count, sizeof *fn);
+        assert_non_null(fn);
+        shade_face_normals(m, fn);
+        assert_memory_equal(fn, m->face_normals, m->polygon_count * sizeof *fn);
+        for (uint32_t p = 0; p < m->polygon_count; p++) {
+            double want[3];
+            newell_unit(m, p, want);
+            const double got[3] = {fn[p].x / 16384.0, fn[p].y / 16384.0, fn[p].z / 16384.0};
+            for (int c = 0; c < 3; c++)
+                worst = fmax(worst, fabs(got[c] - want[c]));
+            checked++;
+        }
+        free(fn);
+    }
+    print_message("face normals: %u polygons, worst component error %.2e (a unit in the last place %.2e)\n", checked,
+                  worst, 1.0 / 16384);
+    assert_true(worst <= 1.0 / 16384);
+    /* quantised positions, and a polygon of no area (its three vertices in a line) */
+    static const shade_vec3_q15 q[4] = {{0, 0, 0}, {20000, 3000, -100}, {-2000, 15000, 700}, {10000, 1500, -50}};
+    static const uint16_t idx[6] = {0, 1, 2, 0, 3, 1};
+    static const shade_vec3_q14 nrm[4] = {{0, 0, 16384}, {0, 0, 16384}, {0, 0, 16384}, {0, 0, 16384}};
+    const shade_mesh qm = {.positions_q15 = q, .extent_q16 = 3 * SHADE_ONE_Q16, .normals = nrm, .indices = idx,
+                           .vertex_count = 4, .polygon_count = 2, .poly_size = 3};
+    assert_int_equal(shade_mesh_check(&qm), 0);
+    shade_vec3_q14 fn[2];
+    shade_face_normals(&qm, fn);
+    double want[3];
+    newell_unit(&qm, 0, want);
+    assert_true(fabs(fn[0].x / 16384.0 - want[0]) <= 1.0 / 16384 && fabs(fn[0].y / 16384.0 - want[1]) <= 1.0 / 16384 &&
+                fabs(fn[0].z / 16384.0 - want[2]) <= 1.0 / 16384);
+    assert_int_equal(fn[1].x, 0), assert_int_equal(fn[1].y, 0), assert_int_equal(fn[1].z, 0);
+    shapes_free(&sphere), shapes_free(&torus), shapes_free(&cube);
+}
+
 static void test_mesh_check(void **state)
 {
     (void)state;
@@ -215,6 +289,7 @@ static void test_quantised_positions(void **state)
         /* extent 1.5: q = round(p / 1.5 * 32768 / 65536), written out here, not mesh2c's code */
         coarse[v] = (shade_vec3_q15){(int16_t)lround(p->x / 3.0), (int16_t)lround(p->y / 3.0), (int16_t)lround(p->z / 3.0)};
     }
+    hm.mesh.face_normals = NULL; /* the positions moved: each mesh finds its own, every frame */
     shade_mesh qm = hm.mesh, cm = hm.mesh;
     qm.positions = NULL, qm.positions_q15 = q, qm.extent_q16 = 2 * SHADE_ONE_Q16;
     cm.positions = NULL, cm.positions_q15 = coarse, cm.extent_q16 = 3 * SHADE_ONE_Q16 / 2;
@@ -265,6 +340,7 @@ int main(void)
         cmocka_unit_test(test_three_faces_share_a_vertex),
         cmocka_unit_test(test_cube_corner),
         cmocka_unit_test(test_sphere),
+        cmocka_unit_test(test_face_normals),
         cmocka_unit_test(test_mesh_check),
         cmocka_unit_test(test_quantised_positions),
     };

@@ -25,6 +25,9 @@ extern "C" {
 typedef struct shade_mesh {
     const shade_vec3 *positions;    /* vertex_count entries; NULL for a quantised mesh */
     const shade_vec3_q14 *normals;  /* vertex_count unit vertex normals */
+    const shade_vec3_q14 *face_normals; /* polygon_count unit face normals from
+                                       shade_face_normals, or NULL: flat shading then finds
+                                       each drawn polygon's every frame (the same values) */
     const uint16_t *indices;        /* the polygons' vertex indices, one polygon after another */
     const uint32_t *poly_start;     /* polygon_count + 1 offsets into indices, or NULL when every
                                        polygon has poly_size vertices */
@@ -57,6 +60,13 @@ uint32_t shade_mesh_check(const shade_mesh *m);
 /* Unit face normal by Newell's method (any planar or near-planar polygon), q2_14.
  * Returns 0, or -1 (and a zero vector) for a polygon of zero area. */
 int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out);
+
+/* The unit face normals flat shading lights, q2_14, one per polygon into out (a zero vector
+ * for a polygon of zero area): exactly what the renderer finds for a drawn polygon every frame
+ * when mesh->face_normals is NULL (Newell's sum scaled by the reciprocal root), so a frame is
+ * the same with them or without. Stored, they cost 6 bytes a polygon and spare each drawn
+ * flat polygon about 400 instructions a frame (x86, the benchmark's sphere). */
+void shade_face_normals(const shade_mesh *m, shade_vec3_q14 *out);
 
 /* The textbook vertex normal: the normalised sum of the unit normals of the polygons that
  * share the vertex. `sum` is caller scratch of vertex_count entries (int32 x3, q2_14 sums
