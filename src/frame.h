@@ -230,6 +230,36 @@ typedef struct nedge_rec {
     int32_t attr[];
 } nedge_rec;
 
+/* A host steps a Gouraud RGB565 triangle's three channels as one 64-bit number, b in bits
+ * 0-20, g in 21-42 and r in 43-63. At every pixel drawn each channel lies inside its field
+ * (q5_16, q6_16, q5_16 up to full scale plus half a step, or a triangle's rounding past either
+ * end, far less than half a step), so the number's fields are the channels exactly; and as
+ * the number is the channels' sum at their places, modulo 2^64, it steps by a step's sum (its
+ * channels taken signed), or by a multiple of one: one add for three, wherever the values
+ * lie. A triangle that needs no clamp (tri_rec) keeps its values, steps and row increments so,
+ * each number in the two words after depth; span.c takes a pixel from it with one multiply. A
+ * Cortex-M's 64-bit add and product cost more than its three adds. */
+#if !defined(__arm__)
+#define TRI_RGB64 1
+static inline uint64_t rgb64_pack(uint32_t r, uint32_t g, uint32_t b)
+{
+    return ((uint64_t)(int64_t)(int32_t)r << 43) + ((uint64_t)(int64_t)(int32_t)g << 21) +
+           (uint64_t)(int64_t)(int32_t)b;
+}
+static inline uint64_t rgb64_get(const uint32_t *p)
+{
+    uint64_t c;
+    memcpy(&c, p, 8);
+    return c;
+}
+static inline void rgb64_put(uint32_t *p, uint64_t c)
+{
+    memcpy(p, &c, 8);
+}
+#else
+#define TRI_RGB64 0
+#endif
+
 /* The projection's scales: 8 W and 8 H (q28_4 per unit of x / -z, half the frame) times 2^16.
  * A host keeps them so in 64 bits, as its 64-bit product is one instruction; a Cortex-M keeps
  * 8 W and 8 H, multiplies 32 x 32 bits and shifts (a 64 x 32-bit product is three multiplies
@@ -298,6 +328,13 @@ typedef uint32_t __attribute__((may_alias)) row_u32;
 #define ROW_STORE16(p, v) do { const uint16_t v16_ = (uint16_t)(v); memcpy((p), &v16_, 2); } while (0)
 #define ROW_STORE32(p, v) do { const uint32_t v32_ = (uint32_t)(v); memcpy((p), &v32_, 4); } while (0)
 #endif
+
+/* Whether a triangle of this frame whose clamp flag is `clamp` keeps its channels as one
+ * number (TRI_RGB64). */
+static inline int tri_rgb64(const frame *f, int clamp)
+{
+    return TRI_RGB64 && f->s->shading == SHADE_GOURAUD && f->format == SHADE_RGB565 && !clamp;
+}
 
 static inline void *rec_at(const frame *f, uint16_t i)
 {

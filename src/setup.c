@@ -202,6 +202,15 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
             t->h.clamp |= (uint32_t)(pv[0].a[c] - CLAMP_MARGIN) > span || (uint32_t)(pv[1].a[c] - CLAMP_MARGIN) > span ||
                           (uint32_t)(pv[2].a[c] - CLAMP_MARGIN) > span;
         }
+#if TRI_RGB64
+    if (tri_rgb64(f, t->h.clamp)) /* values, steps and row increments: each as one number */
+        for (unsigned k = 0; k < 3; k++) {
+            uint32_t *const a = t->v + k * nv + 1;
+            const uint64_t c = rgb64_pack(a[0], a[1], a[2]);
+            rgb64_put(a, c);
+            a[2] = 0;
+        }
+#endif
 }
 
 /* Row `row` reached the middle vertex: the short side goes on along v1 -> v2. When that side
@@ -218,6 +227,16 @@ void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
     const uint32_t moved = (uint32_t)(t->left.p - p_old), restep = (uint32_t)(t->left.step - step_old);
     const unsigned nv = TRI_VALS(f->nattr);
     uint32_t *v = t->v;
+#if TRI_RGB64
+    if (tri_rgb64(f, t->h.clamp)) { /* depth, then the channels as one number (frame.h) */
+        v[0] += v[nv] * moved;
+        v[2 * nv] += v[nv] * restep;
+        const uint64_t dc = rgb64_get(v + nv + 1);
+        rgb64_put(v + 1, rgb64_get(v + 1) + dc * (uint64_t)(int64_t)(int32_t)moved);
+        rgb64_put(v + 2 * nv + 1, rgb64_get(v + 2 * nv + 1) + dc * (uint64_t)(int64_t)(int32_t)restep);
+        return;
+    }
+#endif
     for (unsigned k = 0; k < nv; k++) {
         v[k] += v[nv + k] * moved;
         v[2 * nv + k] += v[nv + k] * restep;

@@ -137,22 +137,13 @@ ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t 
 }
 
 #if !defined(__arm__)
-/* A host's Gouraud RGB565 channels as one 64-bit number, b in bits 0-20, g in 21-42 and r in
- * 43-63: at every pixel drawn each lies inside its field (q5_16, q6_16, q5_16 up to full scale
- * plus half a step), so the number's fields are the channels exactly and one add steps all
- * three (a step's channels as signed: the sum is the channels' own, modulo 2^64). Its pixel
- * is one multiply: the channels' integer parts (bits 16-20, 37-42, 59-63) times
+/* A host's Gouraud RGB565 channels as one 64-bit number (frame.h, rgb64_pack). Its pixel is
+ * one multiply: the channels' integer parts (bits 16-20, 37-42, 59-63) times
  * 1 + 2^16 + 2^32 land side by side in bits 48-63, r g b, and nothing else the product holds
  * reaches them (the copies lie at 16-20, 32-36 and 37-42, or past bit 63). Callgrind, the
  * sphere's Gouraud frame: 2,088,291 -> 1,813,122 instructions, a pixel 19 -> 11 untested and
  * 22 -> 15 tested; the frames byte for byte the same. A Cortex-M's 64-bit add and product
  * cost more than its three adds (gouraud_loop). */
-ALWAYS_INLINE uint64_t g565_pack(uint32_t r, uint32_t g, uint32_t b)
-{
-    return ((uint64_t)(int64_t)(int32_t)r << 43) + ((uint64_t)(int64_t)(int32_t)g << 21) +
-           (uint64_t)(int64_t)(int32_t)b;
-}
-
 /* 1 + 2^16 + 2^32, in a register: GCC makes a constant's product two shifts and two adds */
 ALWAYS_INLINE uint64_t g565_gather(void)
 {
@@ -171,6 +162,50 @@ ALWAYS_INLINE uint32_t g565_word(uint64_t c, uint64_t gather)
 /* Gouraud: I_p steps by the constant (I_b - I_a) / (x_b - x_a) per pixel. Depth and intensities
  * step in wrapping unsigned arithmetic: inside the span they stay in range, and the step past
  * the last pixel may leave it without anything being undefined. */
+#if !defined(__arm__)
+/* A host's Gouraud RGB565 span from the channels as one number c (rgb64_pack) stepped by dc. */
+ALWAYS_INLINE uint32_t g565_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz, uint64_t c, uint64_t dc,
+                                 int tested)
+{
+    const uint64_t gather = g565_gather();
+#if WIDE_STORES
+    if (!tested) { /* two pixels a step, as flat_loop's */
+        const uint64_t dc2 = 2 * dc;
+        if (n & 1) {
+            *zr++ = z, z += dz;
+            store_565(px, (uint16_t)g565_word(c, gather)), px += 2;
+            c += dc;
+        }
+        uint64_t zz = wide_pair(z, dz);
+        const uint64_t dzz = wide_depth_step(dz);
+        const size_t pairs = (uint32_t)n >> 1;
+        px += pairs * 4, zr += pairs * 2;
+        for (intptr_t i = -(intptr_t)pairs; i < 0; i++, zz += dzz, c += dc2) {
+            memcpy(zr + 2 * i, &zz, 8);
+            /* the first pixel's word in the high half: most significant byte first once swapped */
+            const uint32_t w = __builtin_bswap32(g565_word(c, gather) << 16 | g565_word(c + dc, gather));
+            memcpy(px + 4 * i, &w, 4);
+        }
+        return 0;
+    }
+#endif
+    /* counted up from -n to 0 against the span's ends: one index for both rows and no compare
+     * (an instruction a pixel less on x86) */
+    uint32_t fresh = 0;
+    px += (size_t)n * 2, zr += n;
+    for (intptr_t i = -(intptr_t)n; i < 0; i++) {
+        const uint32_t old = zr[i];
+        if (!tested || z > old) {
+            fresh += tested && old == 0;
+            zr[i] = z;
+            store_565(px + 2 * i, (uint16_t)g565_word(c, gather));
+        }
+        z += dz, c += dc;
+    }
+    return fresh; /* untested: 0, the caller counts the span's n */
+}
+#endif
+
 ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z, uint32_t dz, uint32_t r,
                                     uint32_t g, uint32_t b, uint32_t dr, uint32_t dg, uint32_t db,
                                     shade_format fmt, unsigned bpp, int tested)
@@ -192,55 +227,15 @@ ALWAYS_INLINE uint32_t gouraud_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32
         z += dz, r += dr, g += dg, b += db;
     }
 #else
-#if WIDE_STORES
-    if (fmt == SHADE_RGB565 && !tested) { /* two pixels a step, as flat_loop's */
-        uint64_t c = g565_pack(r, g, b);
-        const uint64_t dc = g565_pack(dr, dg, db), dc2 = 2 * dc, gather = g565_gather();
-        if (n & 1) {
-            *zr++ = z, z += dz;
-            store_565(px, (uint16_t)g565_word(c, gather)), px += 2;
-            c += dc;
-        }
-        uint64_t zz = wide_pair(z, dz);
-        const uint64_t dzz = wide_depth_step(dz);
-        const size_t pairs = (uint32_t)n >> 1;
-        px += pairs * 4, zr += pairs * 2;
-        for (intptr_t i = -(intptr_t)pairs; i < 0; i++, zz += dzz, c += dc2) {
-            memcpy(zr + 2 * i, &zz, 8);
-            /* the first pixel's word in the high half: most significant byte first once swapped */
-            const uint32_t w = __builtin_bswap32(g565_word(c, gather) << 16 | g565_word(c + dc, gather));
-            memcpy(px + 4 * i, &w, 4);
-        }
-        return 0;
-    }
-#endif
-    /* counted up from -n to 0 against the span's ends: one index for both rows and no compare
-     * (an instruction a pixel less on x86) */
+    if (fmt == SHADE_RGB565) /* the three channels as one number */
+        return g565_loop(px, zr, n, z, dz, rgb64_pack(r, g, b), rgb64_pack(dr, dg, db), tested);
     px += (size_t)n * bpp, zr += n;
-    if (fmt == SHADE_RGB565) {
-        /* the three channels as one number (g565_pack) */
-        uint64_t c = g565_pack(r, g, b);
-        const uint64_t dc = g565_pack(dr, dg, db), gather = g565_gather();
-        for (intptr_t i = -(intptr_t)n; i < 0; i++) {
-            const uint32_t old = zr[i];
-            if (!tested || z > old) {
-                fresh += tested && old == 0;
-                zr[i] = z;
-                store_565(px + 2 * i, (uint16_t)g565_word(c, gather));
-            }
-            z += dz, c += dc;
-        }
-        return fresh;
-    }
     for (intptr_t i = -(intptr_t)n; i < 0; i++) {
         const uint32_t old = zr[i];
         if (!tested || z > old) {
             fresh += tested && old == 0;
             zr[i] = z;
-            if (fmt == SHADE_RGB565)
-                put_565(px + 2 * i, r, g, b);
-            else
-                put_pixel(px + i * (intptr_t)bpp, fmt, r, g, b);
+            put_pixel(px + i * (intptr_t)bpp, fmt, r, g, b);
         }
         z += dz, r += dr, g += dg, b += db;
     }
@@ -476,36 +471,88 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
  * they stand (read straight from the record, so that nothing is held across the pixel loop),
  * then the step down, and at its event row the switch to the lower short edge or, after its
  * last row, 1: retire it. */
+#if TRI_RGB64
+/* A triangle's span from its channels as one number (frame.h, TRI_RGB64): fill's work for it,
+ * the untested loop inline and the tested one out of line. */
+static __attribute__((noinline)) uint32_t g565_tested64(uint8_t *px, uint32_t *zr, int32_t n, uint32_t z,
+                                                        uint32_t dz, uint64_t c, uint64_t dc)
+{
+    return g565_loop(px, zr, n, z, dz, c, dc, 1);
+}
+
+ALWAYS_INLINE void fill_rgb64(frame *f, rowacc *acc, int32_t x, int32_t n, uint32_t z, uint32_t dz, uint64_t c,
+                              uint64_t dc)
+{
+    uint8_t *px = f->row + (size_t)x * 2;
+    uint32_t *zr = f->zrow + x;
+    const int fresh_row = x >= acc->hi || x + n <= acc->lo;
+    acc->lo = x < acc->lo ? x : acc->lo;
+    acc->hi = x + n > acc->hi ? x + n : acc->hi;
+    acc->spans++;
+    if (fresh_row) {
+        (void)g565_loop(px, zr, n, z, dz, c, dc, 0);
+        acc->untested += (uint32_t)n;
+    } else {
+        acc->tested += (uint32_t)n;
+        acc->tfresh += g565_tested64(px, zr, n, z, dz, c, dc);
+    }
+}
+#endif
+
 ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
-                          shade_format fmt, unsigned bpp)
+                          shade_format fmt, unsigned bpp, int rgb64)
 {
     const int32_t first = t->left.p, end = t->right.p;
     const int32_t x1 = end > f->w ? f->w : end;
     const unsigned nv = TRI_VALS(na);
     uint32_t *v = t->v;
     const uint32_t *gx = v + nv;
-    if (first >= 0 && first < x1) {
-        fill(f, acc, lc, &t->h, first, x1 - first, v, mode, fmt, bpp);
-    } else if (first < x1 && x1 > 0) { /* cut off at the frame's left: the values at pixel 0 */
-        const uint32_t in = (uint32_t)-first;
-        uint32_t c[2 * TRI_VALS(MAX_ATTRS)];
-        UNROLL for (unsigned k = 0; k < nv; k++)
-            c[k] = v[k] + gx[k] * in, c[nv + k] = gx[k];
-        fill(f, acc, lc, &t->h, 0, x1, c, mode, fmt, bpp);
-    }
-    /* down a row: the left edge moves by its floor step, or one pixel more, the values with it */
-    pdda *l = &t->left;
     const uint32_t *inc = v + 2 * nv;
-    l->p += l->step;
-    l->e += l->estep;
-    if (l->e >= l->den) {
-        l->e -= l->den;
-        l->p++;
-        UNROLL for (unsigned k = 0; k < nv; k++)
-            v[k] += inc[k] + gx[k];
+    pdda *l = &t->left;
+    if (rgb64) {
+#if TRI_RGB64
+        /* the same as below with depth and the one number (frame.h) */
+        const uint64_t c = rgb64_get(v + 1), dc = rgb64_get(gx + 1);
+        if (first >= 0 && first < x1) {
+            fill_rgb64(f, acc, first, x1 - first, v[0], gx[0], c, dc);
+        } else if (first < x1 && x1 > 0) {
+            const uint32_t in = (uint32_t)-first;
+            fill_rgb64(f, acc, 0, x1, v[0] + gx[0] * in, gx[0], c + dc * in, dc);
+        }
+        l->p += l->step;
+        l->e += l->estep;
+        if (l->e >= l->den) {
+            l->e -= l->den;
+            l->p++;
+            v[0] += inc[0] + gx[0];
+            rgb64_put(v + 1, c + rgb64_get(inc + 1) + dc);
+        } else {
+            v[0] += inc[0];
+            rgb64_put(v + 1, c + rgb64_get(inc + 1));
+        }
+#endif
     } else {
-        UNROLL for (unsigned k = 0; k < nv; k++)
-            v[k] += inc[k];
+        if (first >= 0 && first < x1) {
+            fill(f, acc, lc, &t->h, first, x1 - first, v, mode, fmt, bpp);
+        } else if (first < x1 && x1 > 0) { /* cut off at the frame's left: the values at pixel 0 */
+            const uint32_t in = (uint32_t)-first;
+            uint32_t c[2 * TRI_VALS(MAX_ATTRS)];
+            UNROLL for (unsigned k = 0; k < nv; k++)
+                c[k] = v[k] + gx[k] * in, c[nv + k] = gx[k];
+            fill(f, acc, lc, &t->h, 0, x1, c, mode, fmt, bpp);
+        }
+        /* down a row: the left edge moves by its floor step, or one pixel more, the values with it */
+        l->p += l->step;
+        l->e += l->estep;
+        if (l->e >= l->den) {
+            l->e -= l->den;
+            l->p++;
+            UNROLL for (unsigned k = 0; k < nv; k++)
+                v[k] += inc[k] + gx[k];
+        } else {
+            UNROLL for (unsigned k = 0; k < nv; k++)
+                v[k] += inc[k];
+        }
     }
     pdda_step(&t->right);
     if (y != t->y_event)
@@ -799,7 +846,10 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
         const uint16_t next = h->next;
         int done; /* its last row: retire it */
         if (h->kind == REC_TRI) {
-            done = tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp);
+            if (TRI_RGB64 && mode == SHADE_GOURAUD && fmt == SHADE_RGB565 && !h->clamp)
+                done = tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp, 1);
+            else
+                done = tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp, 0);
         } else {
             tiny_row(&acc, f->row, f->zrow, (tiny_rec *)h, y, bpp);
             done = h->y_last == y;

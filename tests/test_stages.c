@@ -192,6 +192,76 @@ static void test_triangle_setup(void **state)
     assert_true(worst < 1.0 / 16);
 }
 
+#if TRI_RGB64
+/* A host's Gouraud RGB565 triangle keeps its channels as one number (frame.h, TRI_RGB64): its
+ * record's values, steps and row increments are the three channels' own at their places, as
+ * the same triangle set up for RGB888 (where they stay three words) says, before and after the
+ * switch to the lower short edge; and one that needs the clamp keeps three words. */
+static void test_triangle_setup_rgb64(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    _Alignas(8) uint8_t m3[256], m1[256];
+    tri_rec *t3 = (tri_rec *)(void *)m3, *t1 = (tri_rec *)(void *)m1;
+    const unsigned nv = TRI_VALS(3);
+    const int32_t max[3] = {31 * 65536, 63 * 65536, 31 * 65536};
+    int packed = 0, kept = 0;
+    for (int trial = 0; trial < 3000; trial++) {
+        pvert v[3];
+        for (int k = 0; k < 3; k++) {
+            v[k].x_q4 = rand_in(-16 * 100, 16 * 420);
+            v[k].y_q4 = rand_in(-16 * 100, 16 * 340);
+            v[k].z = (uint32_t)rand_in(DEPTH_MIN, DEPTH_MAX) << 16;
+            for (int a = 0; a < 3; a++)
+                v[k].a[a] = rand_in(0, max[a]);
+        }
+        const int64_t area = (int64_t)(v[1].x_q4 - v[0].x_q4) * (v[2].y_q4 - v[0].y_q4) -
+                             (int64_t)(v[2].x_q4 - v[0].x_q4) * (v[1].y_q4 - v[0].y_q4);
+        if (llabs(area) < 16 * 16 * 4)
+            continue;
+        const int32_t top = v[0].y_q4 < v[1].y_q4 ? (v[0].y_q4 < v[2].y_q4 ? v[0].y_q4 : v[2].y_q4)
+                                                  : (v[1].y_q4 < v[2].y_q4 ? v[1].y_q4 : v[2].y_q4);
+        const int32_t row = first_row(top) < 0 ? 0 : first_row(top);
+        memset(m3, 0, sizeof m3), memset(m1, 0, sizeof m1);
+        t3->h.y_last = t1->h.y_last = 239;
+        f.format = SHADE_RGB888; /* three words; chan_max as RGB565's, so the clamp flags agree */
+        f.chan_max[0] = max[0], f.chan_max[1] = max[1], f.chan_max[2] = max[2];
+        shade__tri_setup(&f, t3, v, row);
+        f.format = SHADE_RGB565;
+        shade__tri_setup(&f, t1, v, row);
+        assert_int_equal(t1->h.clamp, t3->h.clamp);
+        for (int sw = 0; sw < 2; sw++) {
+            if (t1->h.clamp) {
+                assert_memory_equal(t1->v, t3->v, 3 * nv * sizeof(uint32_t));
+            } else {
+                for (unsigned g = 0; g < 3; g++) {
+                    const uint32_t *a = t3->v + g * nv, *b = t1->v + g * nv;
+                    assert_int_equal(b[0], a[0]); /* depth as before */
+                    /* written out: b at 0, g at 21, r at 43, each signed, modulo 2^64 */
+                    const uint64_t want = (uint64_t)(int64_t)(int32_t)a[1] * ((uint64_t)1 << 43) +
+                                          (uint64_t)(int64_t)(int32_t)a[2] * ((uint64_t)1 << 21) +
+                                          (uint64_t)(int64_t)(int32_t)a[3];
+                    uint64_t got;
+                    memcpy(&got, b + 1, 8);
+                    assert_true(got == want);
+                }
+            }
+            if (sw == 0 && t3->y_switch > row && t3->y_switch <= 239) { /* the switch, as the row reaches v1 */
+                f.format = SHADE_RGB888;
+                shade__tri_switch(&f, t3, t3->y_switch);
+                f.format = SHADE_RGB565;
+                shade__tri_switch(&f, t1, t1->y_switch);
+            }
+        }
+        packed += !t1->h.clamp, kept += t1->h.clamp;
+    }
+    print_message("one-number set-up: %d triangles packed, %d clamped ones kept in three words\n", packed, kept);
+    assert_true(packed > 1000 && kept > 100);
+}
+#endif
+
 /* Clipping in eye space: the near plane, then the guard band. */
 static void test_clipper(void **state)
 {
@@ -436,6 +506,9 @@ int main(void)
         cmocka_unit_test(test_tiny_cover),
         cmocka_unit_test(test_tiny_setup),
         cmocka_unit_test(test_triangle_setup),
+#if TRI_RGB64
+        cmocka_unit_test(test_triangle_setup_rgb64),
+#endif
         cmocka_unit_test(test_pdda_by_step),
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_pow_zero),
