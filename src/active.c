@@ -139,19 +139,28 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
      * its own, which it does while triangles do not cross; any order draws the same pixels.
      * Neighbours on screen often join on the same row, so the search starts from the row's
      * last insertion when that lies to the left, and gives up after SORT_STEPS records
-     * (a big mesh's long list would cost more to search than its small spans save). */
+     * (a big mesh's long list would cost more to search than its small spans save). A row's
+     * triangles come in the mesh's order, which runs right to left as often as left to right
+     * (a sphere's rings, seen from one side or the other): one that lies between the last
+     * insertion and the record before it goes there at once. */
     uint16_t prev = NIL, k = f->head_rec;
     if (h->y_last - row < SORT_MIN_ROWS) { /* a few rows: the search costs more than they gain */
         h->next = f->head_rec;
         f->head_rec = i;
         return;
     }
-    if (f->last_insert != NIL) {
-        const rec_head *o = rec_at(f, f->last_insert);
-        if (o->kind == REC_TRI && !left_of((const tri_rec *)h, (const tri_rec *)o))
-            prev = f->last_insert, k = o->next;
+    int found = 0;
+    const rec_head *last = f->last_insert == NIL ? NULL : rec_at(f, f->last_insert);
+    if (last && last->kind == REC_TRI) {
+        const rec_head *before = f->last_prev == NIL ? NULL : rec_at(f, f->last_prev);
+        if (!left_of((const tri_rec *)h, (const tri_rec *)last)) {
+            prev = f->last_insert, k = last->next;
+        } else if ((before ? before->next : f->head_rec) == f->last_insert &&
+                   (!before || (before->kind == REC_TRI && !left_of((const tri_rec *)h, (const tri_rec *)before)))) {
+            prev = f->last_prev, found = 1; /* just left of the last insertion */
+        }
     }
-    for (unsigned steps = 0; k != NIL && steps < SORT_STEPS; steps++) {
+    for (unsigned steps = 0; !found && k != NIL && steps < SORT_STEPS; steps++) {
         const rec_head *o = rec_at(f, k);
         if (o->kind == REC_TRI && left_of((const tri_rec *)h, (const tri_rec *)o))
             break;
@@ -159,6 +168,7 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
         k = o->next;
     }
     f->last_insert = i;
+    f->last_prev = prev;
     if (prev == NIL) {
         h->next = f->head_rec;
         f->head_rec = i;

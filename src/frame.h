@@ -310,6 +310,7 @@ typedef struct frame {
     uint16_t head_rec;     /* the triangles (and tiny ones), drawn first on each row */
     uint16_t head_ngon;    /* the n-gons, after them: see shade__activate */
     uint16_t last_insert;  /* the triangle this row's activations put in last, or NIL */
+    uint16_t last_prev;    /* the record it went in after then (NIL: the head) */
     uint16_t last_ngon;    /* and the convex n-gon, or NIL */
     shade_stats st;
 } frame;
