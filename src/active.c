@@ -94,8 +94,9 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
         h->kind = REC_TINY;
         h->y_last = (int16_t)b.r1;
         shade__tiny_setup(f, (tiny_rec *)h, pv, &b);
-        h->next = f->head_rec; /* a pixel or two, depth-tested anyway */
-        f->head_rec = i;
+        h->next = f->head_tiny; /* a pixel or two, depth-tested anyway: a list of their own, so
+                                   that the triangles' walker and search need not test kinds */
+        f->head_tiny = i;
         return;
     }
     if (n == 3) {
@@ -150,19 +151,19 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
         return;
     }
     int found = 0;
-    const rec_head *last = f->last_insert == NIL ? NULL : rec_at(f, f->last_insert);
-    if (last && last->kind == REC_TRI) {
+    if (f->last_insert != NIL) { /* the list holds triangles only */
+        const rec_head *last = rec_at(f, f->last_insert);
         const rec_head *before = f->last_prev == NIL ? NULL : rec_at(f, f->last_prev);
         if (!left_of((const tri_rec *)h, (const tri_rec *)last)) {
             prev = f->last_insert, k = last->next;
         } else if ((before ? before->next : f->head_rec) == f->last_insert &&
-                   (!before || (before->kind == REC_TRI && !left_of((const tri_rec *)h, (const tri_rec *)before)))) {
+                   (!before || !left_of((const tri_rec *)h, (const tri_rec *)before))) {
             prev = f->last_prev, found = 1; /* just left of the last insertion */
         }
     }
     for (unsigned steps = 0; !found && k != NIL && steps < SORT_STEPS; steps++) {
         const rec_head *o = rec_at(f, k);
-        if (o->kind == REC_TRI && left_of((const tri_rec *)h, (const tri_rec *)o))
+        if (left_of((const tri_rec *)h, (const tri_rec *)o))
             break;
         prev = k;
         k = o->next;
@@ -203,5 +204,6 @@ void shade__pool_init(frame *f, uint32_t count)
         ((rec_head *)rec_at(f, (uint16_t)i))->next = (uint16_t)(i + 1 < count ? i + 1 : NIL);
     f->free_rec = count ? 0 : NIL;
     f->head_rec = NIL;
+    f->head_tiny = NIL;
     f->head_ngon = NIL;
 }

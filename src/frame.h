@@ -307,7 +307,8 @@ typedef struct frame {
     size_t rec_stride;
     uint32_t rec_capacity;
     uint16_t free_rec;
-    uint16_t head_rec;     /* the triangles (and tiny ones), drawn first on each row */
+    uint16_t head_tiny;    /* the tiny triangles, drawn first on each row */
+    uint16_t head_rec;     /* the triangles, drawn next */
     uint16_t head_ngon;    /* the n-gons, after them: see shade__activate */
     uint16_t last_insert;  /* the triangle this row's activations put in last, or NIL */
     uint16_t last_prev;    /* the record it went in after then (NIL: the head) */

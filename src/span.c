@@ -832,6 +832,32 @@ NOINLINE void ngon_list_flat(frame *f, rowacc *acc, int32_t y) { ngon_list(f, ac
 NOINLINE void ngon_list_gouraud(frame *f, rowacc *acc, int32_t y) { ngon_list(f, acc, y, 3, SHADE_GOURAUD); }
 NOINLINE void ngon_list_phong(frame *f, rowacc *acc, int32_t y) { ngon_list(f, acc, y, 6, SHADE_PHONG); }
 
+/* The tiny triangles' list on one row, out of line (a big mesh's pixel or two each), one loop
+ * per pixel size. */
+ALWAYS_INLINE void tiny_list_bpp(frame *f, rowacc *acc, int32_t y, unsigned bpp)
+{
+    uint16_t prev = NIL;
+    for (uint16_t i = f->head_tiny; i != NIL;) {
+        tiny_rec *t = rec_at(f, i);
+        const uint16_t next = t->h.next;
+        tiny_row(acc, f->row, f->zrow, t, y, bpp);
+        if (t->h.y_last == y)
+            shade__retire_rec(f, &f->head_tiny, prev, i);
+        else
+            prev = i;
+        i = next;
+    }
+}
+
+static __attribute__((noinline)) void tiny_list(frame *f, rowacc *acc, int32_t y)
+{
+    switch (f->bpp) {
+    case 1: tiny_list_bpp(f, acc, y, 1); break;
+    case 2: tiny_list_bpp(f, acc, y, 2); break;
+    default: tiny_list_bpp(f, acc, y, 3); break;
+    }
+}
+
 /* ---- the row ---------------------------------------------------------------------------- */
 
 ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, shade_format fmt, unsigned bpp)
@@ -841,25 +867,24 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
     light_cache lc;
     lc.object = -1;
     uint16_t prev = NIL;
-    for (uint16_t i = f->head_rec; i != NIL;) { /* the triangles, then the n-gons (active.c) */
-        rec_head *h = rec_in(pool, mode, i);
-        const uint16_t next = h->next;
+    for (uint16_t i = f->head_rec; i != NIL;) { /* the triangles, the tiny ones, then the n-gons:
+                                                  three lists (active.c) */
+        tri_rec *t = rec_in(pool, mode, i);
+        const uint16_t next = t->h.next;
         int done; /* its last row: retire it */
-        if (h->kind == REC_TRI) {
-            if (TRI_RGB64 && mode == SHADE_GOURAUD && fmt == SHADE_RGB565 && !h->clamp)
-                done = tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp, 1);
-            else
-                done = tri_row(f, &acc, &lc, (tri_rec *)h, y, na, mode, fmt, bpp, 0);
-        } else {
-            tiny_row(&acc, f->row, f->zrow, (tiny_rec *)h, y, bpp);
-            done = h->y_last == y;
-        }
+        if (TRI_RGB64 && mode == SHADE_GOURAUD && fmt == SHADE_RGB565 && !t->h.clamp)
+            done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 1);
+        else
+            done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 0);
         if (done)
             shade__retire_rec(f, &f->head_rec, prev, i);
         else
             prev = i;
         i = next;
     }
+    if (f->head_tiny != NIL) /* depth-tested anyway: after the triangles, whose spans they
+                                would push inside the hull */
+        tiny_list(f, &acc, y);
     if (f->head_ngon != NIL)
         (mode == SHADE_FLAT ? ngon_list_flat : mode == SHADE_GOURAUD ? ngon_list_gouraud : ngon_list_phong)(f, &acc, y);
     f->touch_lo = acc.lo;
