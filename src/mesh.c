@@ -18,6 +18,25 @@ uint32_t shade_mesh_check(const shade_mesh *m)
     /* The polygons' indices lie one after another from 0: every one in one pass (run every
      * frame, so kept to a load and a compare each), and the first bad polygon found after. */
     const uint32_t total = m->poly_start ? m->poly_start[m->polygon_count] : m->polygon_count * m->poly_size;
+#if UINTPTR_MAX > 0xFFFFFFFFu
+    /* A 64-bit host takes four indices a load: each one's 2^16 - vertex_count + index, in a
+     * 32-bit field of its own (the even and the odd ones apart), reaches bit 16 exactly when
+     * the index is too big, and the fields' sums never carry into each other. */
+    const uint64_t lanes = UINT64_C(0x0000FFFF0000FFFF),
+                   bias = (UINT64_C(0x10000) - m->vertex_count) * UINT64_C(0x100000001);
+    uint64_t over = 0;
+    uint32_t i = 0;
+    for (; i + 8 <= total; i += 8) {
+        uint64_t w0, w1;
+        memcpy(&w0, m->indices + i, 8);
+        memcpy(&w1, m->indices + i + 4, 8);
+        over |= ((w0 & lanes) + bias) | (((w0 >> 16) & lanes) + bias) | ((w1 & lanes) + bias) | (((w1 >> 16) & lanes) + bias);
+    }
+    for (; i < total; i++)
+        over |= m->indices[i] + bias;
+    if (!(over & UINT64_C(0x0001000000010000)))
+        return 0;
+#else
     /* four running maxima, so that the compares do not wait on each other */
     uint16_t t0 = 0, t1 = 0, t2 = 0, t3 = 0;
     uint32_t i = 0;
@@ -32,6 +51,7 @@ uint32_t shade_mesh_check(const shade_mesh *m)
     const uint16_t top = t2 > t0 ? t2 : t0;
     if (top < m->vertex_count)
         return 0;
+#endif
     for (uint32_t p = 0; p < m->polygon_count; p++) {
         const uint32_t first = shade_mesh_poly_first(m, p), n = shade_mesh_poly_count(m, p);
         for (uint32_t k = 0; k < n; k++)

@@ -241,6 +241,25 @@ static void test_mesh_check(void **state)
             assert_int_equal(shade_mesh_check(&big), bad / 3 + 1);
         }
     }
+    /* the largest good index and the smallest bad one, for small and large vertex counts
+     * (indices up to 65535: a 64-bit host checks four at once, each in a field of its own) */
+    {
+        static const uint32_t counts[6] = {1, 2, 255, 256, 32769, 65535};
+        uint16_t many[21];
+        shade_mesh big = m;
+        big.indices = many, big.polygon_count = 7;
+        for (unsigned c = 0; c < 6; c++) {
+            big.vertex_count = counts[c];
+            for (unsigned k = 0; k < 21; k++)
+                many[k] = (uint16_t)(counts[c] - 1);
+            assert_int_equal(shade_mesh_check(&big), 0);
+            for (unsigned bad = 0; bad < 21; bad++) {
+                many[bad] = (uint16_t)counts[c];
+                assert_int_equal(shade_mesh_check(&big), bad / 3 + 1);
+                many[bad] = (uint16_t)(counts[c] - 1);
+            }
+        }
+    }
     m.polygon_count = 1;
     m.poly_size = 2;
     assert_int_equal(shade_mesh_check(&m), UINT32_MAX);
