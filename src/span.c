@@ -380,11 +380,28 @@ static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
     *da = n > 1 ? (uint32_t)(int32_t)((a1 - a0) / (n - 1)) : 0; /* rare: only when an end strayed */
 }
 
+/* Whether a Gouraud span's intensities lie in [0, full scale] at both its ends (v: fill's
+ * form, with half a step added), so that keep_in_range would leave them as they are: most
+ * spans of a triangle near either end of the scale, which then take the common loop. */
+ALWAYS_INLINE int ends_in_range(const uint32_t *v, int32_t n, shade_format fmt)
+{
+    const unsigned nv = TRI_VALS(3);
+    int in = 1;
+    for (unsigned k = 0; k < 3; k++) {
+        const uint32_t max = (fmt == SHADE_RGB565 ? (k == 1 ? 63u : 31u) : 255u) * SHADE_ONE_Q16; /* chan_max */
+        const int32_t a = (int32_t)(v[1 + k] - HALF_STEP);
+        const int64_t end = a + (int64_t)(int32_t)v[nv + 1 + k] * (n - 1);
+        in &= (uint32_t)a <= max && (uint64_t)end <= max;
+    }
+    return in;
+}
+
 /* One span of the scene's mode in format fmt: v[] holds the depth and the mode's values at
  * its first pixel, then their steps (frame.h, TRI_VALS). A span outside the hull of what this
  * row has drawn so far takes its mode's untested loop. */
 ALWAYS_INLINE void fill_body(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
-                             const uint32_t *v, int fresh_row, shade_shading mode, shade_format fmt, unsigned bpp)
+                             const uint32_t *v, int fresh_row, int clamp, shade_shading mode, shade_format fmt,
+                             unsigned bpp)
 {
     const unsigned nv = TRI_VALS(shade__attrs_for(mode));
     const uint32_t z = v[0], dz = v[nv], *a = v + 1, *da = v + nv + 1;
@@ -400,7 +417,7 @@ ALWAYS_INLINE void fill_body(frame *f, rowacc *acc, light_cache *lc, const rec_h
         }
     } else if (mode == SHADE_GOURAUD) {
         uint32_t c[2 * TRI_VALS(3)];
-        if (h->clamp) { /* on copies: v may be the record's own values */
+        if (clamp) { /* on copies: v may be the record's own values */
             uint32_t *const ca = c + 1, *const cd = c + nv + 1;
             c[0] = z, c[nv] = dz;
             for (unsigned k = 0; k < 3; k++) {
@@ -441,9 +458,9 @@ static __attribute__((noinline)) void fill_rare(frame *f, rowacc *acc, const rec
 {
 #define FILL_FORMATS(mode)                                                                                 \
     switch (f->format) {                                                                                   \
-    case SHADE_GRAY8: fill_body(f, acc, NULL, h, x, n, v, fresh_row, mode, SHADE_GRAY8, 1); break;         \
-    case SHADE_RGB565: fill_body(f, acc, NULL, h, x, n, v, fresh_row, mode, SHADE_RGB565, 2); break;       \
-    default: fill_body(f, acc, NULL, h, x, n, v, fresh_row, mode, SHADE_RGB888, 3); break;                 \
+    case SHADE_GRAY8: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_GRAY8, 1); break;         \
+    case SHADE_RGB565: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_RGB565, 2); break;       \
+    default: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_RGB888, 3); break;                 \
     }
     if (f->s->shading == SHADE_FLAT)
         FILL_FORMATS(SHADE_FLAT)
@@ -459,10 +476,10 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
     acc->lo = x < acc->lo ? x : acc->lo;
     acc->hi = x + n > acc->hi ? x + n : acc->hi;
     acc->spans++;
-    if (mode != SHADE_PHONG && (!fresh_row || (mode == SHADE_GOURAUD && h->clamp)))
+    if (mode != SHADE_PHONG && (!fresh_row || (mode == SHADE_GOURAUD && h->clamp && !ends_in_range(v, n, fmt))))
         fill_rare(f, acc, h, x, n, v, fresh_row);
     else
-        fill_body(f, acc, lc, h, x, n, v, fresh_row, mode, fmt, bpp);
+        fill_body(f, acc, lc, h, x, n, v, fresh_row, 0, mode, fmt, bpp);
 }
 
 /* ---- triangles -------------------------------------------------------------------------- */
