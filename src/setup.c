@@ -134,7 +134,10 @@ static inline void plane32(int32_t e1, int32_t e2, unsigned sh, const int32_t dx
  * longest edge and span is far less), so such a triangle's spans are kept in range. */
 #define CLAMP_MARGIN (1 << 14)
 
-void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
+/* One body per mode (na its attributes, a constant where it is inlined), so that the loop
+ * over the values unrolls and picks depth or an attribute with no test. */
+static inline __attribute__((always_inline)) void tri_setup_body(const frame *f, tri_rec *t, const pvert *pv,
+                                                                   int32_t row, unsigned na)
 {
     const pvert *v0, *v1, *v2; /* top, middle, bottom */
     tri_sort_y(pv, &v0, &v1, &v2);
@@ -174,9 +177,9 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
 #endif
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
     const int neg = den < 0;
-    const unsigned nv = TRI_VALS(f->nattr);
+    const unsigned nv = TRI_VALS(na);
 #if defined(__arm__)
-    const int gouraud = f->s->shading == SHADE_GOURAUD;
+    const int gouraud = na == 3;
 #endif
     for (unsigned k = 0; k < nv; k++) { /* depth, then the attributes */
         const int64_t a0 = k ? (int64_t)v0->a[k - 1] : (int64_t)v0->z, a1 = k ? (int64_t)v1->a[k - 1] : (int64_t)v1->z,
@@ -194,7 +197,7 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
         t->v[k] = (uint32_t)(a0 + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
     }
     t->h.clamp = cut_flag;
-    if (f->s->shading == SHADE_GOURAUD)
+    if (na == 3) /* Gouraud */
         for (unsigned c = 0; c < 3; c++) {
             t->v[1 + c] += HALF_STEP;
             /* outside [CLAMP_MARGIN, max - CLAMP_MARGIN], one unsigned compare each */
@@ -203,7 +206,7 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
                           (uint32_t)(pv[2].a[c] - CLAMP_MARGIN) > span;
         }
 #if TRI_RGB64
-    if (tri_rgb64(f, t->h.clamp)) /* values, steps and row increments: each as one number */
+    if (na == 3 && tri_rgb64(f, t->h.clamp)) /* values, steps and row increments: each as one number */
         for (unsigned k = 0; k < 3; k++) {
             uint32_t *const a = t->v + k * nv + 1;
             const uint64_t c = rgb64_pack(a[0], a[1], a[2]);
@@ -211,6 +214,15 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
             a[2] = 0;
         }
 #endif
+}
+
+void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
+{
+    switch (f->nattr) {
+    case 0: tri_setup_body(f, t, pv, row, 0); break;
+    case 3: tri_setup_body(f, t, pv, row, 3); break;
+    default: tri_setup_body(f, t, pv, row, 6); break;
+    }
 }
 
 /* Row `row` reached the middle vertex: the short side goes on along v1 -> v2. When that side
