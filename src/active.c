@@ -64,7 +64,9 @@ static int ngon_left(const frame *f, const ngon_rec *g, int32_t *x)
     return 1;
 }
 
-void shade__activate(frame *f, uint32_t g, int32_t row)
+/* One body per mode (a constant where it is inlined): the vertices' attributes and the flat
+ * colour without a test of the mode for each. */
+static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g, int32_t row, shade_shading mode)
 {
     uint8_t oi = 0;
     while (oi + 1 < f->s->object_count && g >= f->obj[oi + 1].first_polygon)
@@ -77,13 +79,13 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     int clipped;
     const shade_mesh *m = f->s->objects[oi].mesh;
     /* the short way (frame.h) for a triangle mesh's triangle */
-    if (!(shade__triangle_mesh(m) && shade__load_triangle(f, &f->obj[oi], m, m->indices + 3 * p, pv)) &&
+    if (!(shade__triangle_mesh(m) && shade__load_triangle(f, &f->obj[oi], m, m->indices + 3 * p, pv, mode)) &&
         shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW)
         return; /* cannot happen: the polygon pass filed only drawable polygons */
     const uint16_t i = take_rec(f);
     rec_head *h = rec_at(f, i);
     h->object = oi;
-    if (f->s->shading == SHADE_FLAT) {
+    if (mode == SHADE_FLAT) {
         const uint32_t rgb = shade__flat_colour(f, oi, p); /* 0x00RRGGBB */
         shade_pack_pixel(h->flat_px, f->format, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
         if (f->format == SHADE_RGB565) /* twice, for a host's two-pixel stores (span.c) */
@@ -116,7 +118,7 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
          * the search from the row's last such insertion when that lies to the left */
         uint16_t *link = &f->head_ngon;
         int32_t x, ox;
-        if (f->s->shading != SHADE_PHONG && ngon_left(f, (const ngon_rec *)h, &x)) {
+        if (mode != SHADE_PHONG && ngon_left(f, (const ngon_rec *)h, &x)) {
             if (f->last_ngon != NIL) {
                 ngon_rec *o = rec_at(f, f->last_ngon);
                 if (ngon_left(f, o, &ox) && ox <= x)
@@ -177,6 +179,15 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
         rec_head *before = rec_at(f, prev);
         h->next = before->next;
         before->next = i;
+    }
+}
+
+void shade__activate(frame *f, uint32_t g, int32_t row)
+{
+    switch (f->s->shading) {
+    case SHADE_FLAT: activate(f, g, row, SHADE_FLAT); break;
+    case SHADE_GOURAUD: activate(f, g, row, SHADE_GOURAUD); break;
+    default: activate(f, g, row, SHADE_PHONG); break;
     }
 }
 

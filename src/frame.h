@@ -430,14 +430,15 @@ shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n);
 
 /* Attributes of mesh vertex v of object o, in the formats set-up takes; inline, as
  * activation takes it three times a triangle. */
-static inline void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
+static inline __attribute__((always_inline)) void shade__vertex_attrs_in(frame *f, const objstate *o, const shade_mesh *m,
+                                                                           uint32_t v, int32_t *a, shade_shading mode)
 {
     const uint32_t i = o->first_vertex + v;
-    if (f->s->shading == SHADE_FLAT)
+    if (mode == SHADE_FLAT)
         return; /* a flat polygon's colour comes from its face (setup.c) */
-    if (f->s->shading == SHADE_GOURAUD ? f->vc_rgb[i] == VC_UNLIT_RGB : f->vc_n[i].x == VC_UNLIT_N)
+    if (mode == SHADE_GOURAUD ? f->vc_rgb[i] == VC_UNLIT_RGB : f->vc_n[i].x == VC_UNLIT_N)
         shade__vertex_shade(f, o, m, v); /* its first use this frame */
-    if (f->s->shading == SHADE_GOURAUD && f->format == SHADE_RGB565) {
+    if (mode == SHADE_GOURAUD && f->format == SHADE_RGB565) {
         /* q8_3 (q8_2 for b) of 255 to q5_16 of 31 (q6_16 of 63): times 2^13 31 / 255 as
          * 254948 / 2^8, 2^13 63 / 255 as 518120 / 2^8 and 2^14 31 / 255 as 509896 / 2^8, each
          * within 2^-17 of an output step; the products stay under 2^31 */
@@ -445,10 +446,10 @@ static inline void shade__vertex_attrs(frame *f, const objstate *o, const shade_
         a[0] = (int32_t)((vc_rgb_r_q3(rgb) * 254948u + 128u) >> 8);
         a[1] = (int32_t)((vc_rgb_g_q3(rgb) * 518120u + 128u) >> 8);
         a[2] = (int32_t)((vc_rgb_b_q2(rgb) * 509896u + 128u) >> 8);
-    } else if (f->s->shading == SHADE_GOURAUD) {
+    } else if (mode == SHADE_GOURAUD) {
         const uint32_t rgb = f->vc_rgb[i];
         a[0] = (int32_t)vc_rgb_r_q16(rgb), a[1] = (int32_t)vc_rgb_g_q16(rgb), a[2] = (int32_t)vc_rgb_b_q16(rgb);
-    } else if (f->s->shading == SHADE_PHONG) {
+    } else if (mode == SHADE_PHONG) {
         const shade_vec3_q14 n = f->vc_n[i];
         a[0] = (int32_t)n.x * 65536, a[1] = (int32_t)n.y * 65536, a[2] = (int32_t)n.z * 65536;
         /* The eye position is recomputed rather than cached: only point lights and a local
@@ -462,6 +463,11 @@ static inline void shade__vertex_attrs(frame *f, const objstate *o, const shade_
             a[3] = a[4] = a[5] = 0;
         }
     }
+}
+
+static inline void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
+{
+    shade__vertex_attrs_in(f, o, m, v, a, f->s->shading);
 }
 
 /* clip.c */
@@ -519,7 +525,8 @@ static inline int shade__assemble_triangle(frame *f, const objstate *o, const sh
 /* Activation's short way for a triangle the polygon pass drew: its three cache entries into pv
  * with their attributes, and 1, or 0 when a vertex lies outside the cache band (the general
  * way then). Its area and extent were tested in the polygon pass. */
-static inline int shade__load_triangle(frame *f, const objstate *o, const shade_mesh *m, const uint16_t *idx, pvert *pv)
+static inline __attribute__((always_inline)) int shade__load_triangle(frame *f, const objstate *o, const shade_mesh *m,
+                                                                      const uint16_t *idx, pvert *pv, shade_shading mode)
 {
     const vcache *vc = f->vc + o->first_vertex;
     const vcache *c[3] = {&vc[idx[0]], &vc[idx[1]], &vc[idx[2]]};
@@ -528,7 +535,7 @@ static inline int shade__load_triangle(frame *f, const objstate *o, const shade_
     const int32_t cx = 8 * f->w, cy = 8 * f->h;
     for (unsigned k = 0; k < 3; k++) {
         pv[k].x_q4 = cx + c[k]->x, pv[k].y_q4 = cy + c[k]->y, pv[k].z = (uint32_t)c[k]->z << 16;
-        shade__vertex_attrs(f, o, m, idx[k], pv[k].a);
+        shade__vertex_attrs_in(f, o, m, idx[k], pv[k].a, mode);
     }
     return 1;
 }
