@@ -420,7 +420,10 @@ uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p)
     uint32_t r, g, b;
     if (o->phong_fast) { /* directional lights, viewer at infinity: the vertices' fast model */
         uint32_t rgb[3]; /* q8_16 with half a step added */
-        phong_fast(&o->fl, o->fl.count, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        if (o->fl.count == 1 && !o->fl_spec) /* the common one light, its loop unrolled */
+            phong_fast(&o->fl, 1, 0, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        else
+            phong_fast(&o->fl, o->fl.count, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
         r = rgb[0] >> 16, g = rgb[1] >> 16, b = rgb[2] >> 16;
     } else {
         int64_t e[3];
