@@ -43,8 +43,8 @@ LEFT_OF_INLINE int left_of(const tri_rec *a, const tri_rec *b)
 /* The search's limits. A triangle of fewer rows than SORT_MIN_ROWS goes to the front unsorted:
  * its spans are short, and the search (64-bit products on a Cortex-M0) costs more than its
  * untested spans save. 16 rows measured better than 8 while the n-gons came first in the one
- * list (their spans put the triangles' inside the row's hull anyway); since the n-gons have
- * their own list, 8 is better: under QEMU -icount shift=0 the sphere's Gouraud frame on M3
+ * list (their spans made the triangles' depth-tested anyway); since the n-gons have their own
+ * list, 8 is better: under QEMU -icount shift=0 the sphere's Gouraud frame on M3
  * code 49.9 -> 49.5 instructions a covered pixel, on M0 code 96.1 -> 95.1, the microbit's
  * 163.4 -> 162.1 (the an385's 111.5 -> 111.6), and callgrind's x86 sphere -0.5 %. */
 #define SORT_STEPS 24
@@ -113,7 +113,7 @@ static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g,
         h->kind = REC_NGON;
         shade__ngon_setup(f, (ngon_rec *)h, pv, n, row);
         /* n-gons in a list of their own, drawn after the triangles (which would otherwise land
-         * inside the hull of what the row has drawn: span.c), and the convex ones among them
+         * left of what the row has drawn: span.c), and the convex ones among them
          * in x order, as the triangles are (but Phong's, whose spans are all depth-tested),
          * the search from the row's last such insertion when that lies to the left */
         uint16_t *link = &f->head_ngon;

@@ -301,8 +301,8 @@ typedef struct frame {
                               whole (not z16) so that the depth test needs no shift */
     uint8_t *row;
     int bg_byte;           /* the byte every byte of a background pixel is, or -1 */
-    int32_t touch_lo, touch_hi; /* the hull of the pixels this row's spans wrote: beyond it the
-                                   rows hold the background and depth 0 */
+    int32_t touch_hi;      /* the rows hold the background and depth 0 from here on: every
+                              pixel a span of this row wrote lies left of it (span.c) */
     uint8_t *pool;         /* active records, rec_stride bytes each */
     size_t rec_stride;
     uint32_t rec_capacity;

@@ -190,7 +190,6 @@ static void clear_row(frame *f, const uint32_t pattern[3], int32_t x0, int32_t x
         for (uint32_t i = b0 / 4, k = i % 3; i < (b1 + 3) / 4; i++, k = k == 2 ? 0 : k + 1)
             ROW_STORE32(w + 4 * i, pattern[k]);
     }
-    f->touch_lo = f->w;
     f->touch_hi = 0;
 }
 
@@ -281,7 +280,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
         shade__draw_row(&f, y);
         if (sink->write_row(sink->user, (uint16_t)y, f.row, f.w))
             return SHADE_ERR_SINK;
-        clear_row(&f, pattern, f.touch_lo, f.touch_hi);
+        clear_row(&f, pattern, 0, f.touch_hi);
     }
     if (sink->end_frame && sink->end_frame(sink->user))
         return SHADE_ERR_SINK;

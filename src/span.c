@@ -19,7 +19,7 @@
  * pixel store goes through a byte pointer, which could alias the frame's fields and would
  * force them through memory span after span. */
 typedef struct rowacc {
-    int32_t lo, hi;          /* the hull of the pixels written (frame.h, touch_lo) */
+    int32_t hi;              /* every pixel written lies left of this (frame.h, touch_hi) */
     uint32_t spans;          /* for the stats: */
     uint32_t untested;       /* the pixels of untested spans, each one drawn and newly covered */
     uint32_t tested, tfresh; /* those of tested spans, and how many of them covered a pixel
@@ -397,8 +397,13 @@ ALWAYS_INLINE int ends_in_range(const uint32_t *v, int32_t n, shade_format fmt)
 }
 
 /* One span of the scene's mode in format fmt: v[] holds the depth and the mode's values at
- * its first pixel, then their steps (frame.h, TRI_VALS). A span outside the hull of what this
- * row has drawn so far takes its mode's untested loop. */
+ * its first pixel, then their steps (frame.h, TRI_VALS). A span right of everything this row
+ * has drawn so far takes its mode's untested loop. Only that end is kept: the spans come left
+ * to right (active.c sorts them so), and the few that land left of what is drawn take the
+ * test. A hull's left end too cost a compare and a move every span, and let those few go
+ * untested; the row is then cleared from pixel 0 to the right end, a few words more
+ * (callgrind, the sphere: Gouraud 1,637,184 -> 1,587,623 instructions a frame, flat
+ * 1,166,060 -> 1,128,274, the teapot's 5,047,197 -> 4,944,446). */
 ALWAYS_INLINE void fill_body(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
                              const uint32_t *v, int fresh_row, int clamp, shade_shading mode, shade_format fmt,
                              unsigned bpp)
@@ -472,8 +477,7 @@ static __attribute__((noinline)) void fill_rare(frame *f, rowacc *acc, const rec
 ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
                         const uint32_t *v, shade_shading mode, shade_format fmt, unsigned bpp)
 {
-    const int fresh_row = x >= acc->hi || x + n <= acc->lo;
-    acc->lo = x < acc->lo ? x : acc->lo;
+    const int fresh_row = x >= acc->hi;
     acc->hi = x + n > acc->hi ? x + n : acc->hi;
     acc->spans++;
     if (mode != SHADE_PHONG && (!fresh_row || (mode == SHADE_GOURAUD && h->clamp && !ends_in_range(v, n, fmt))))
@@ -502,8 +506,7 @@ ALWAYS_INLINE void fill_rgb64(frame *f, rowacc *acc, int32_t x, int32_t n, uint3
 {
     uint8_t *px = f->row + (size_t)x * 2;
     uint32_t *zr = f->zrow + x;
-    const int fresh_row = x >= acc->hi || x + n <= acc->lo;
-    acc->lo = x < acc->lo ? x : acc->lo;
+    const int fresh_row = x >= acc->hi;
     acc->hi = x + n > acc->hi ? x + n : acc->hi;
     acc->spans++;
     if (fresh_row) {
@@ -634,7 +637,6 @@ ALWAYS_INLINE void tiny_row(rowacc *acc, uint8_t *row, uint32_t *zrow, tiny_rec 
         }
     }
     const int32_t hi = t->x[k - 1] + 1;
-    acc->lo = lo < acc->lo ? lo : acc->lo;
     acc->hi = hi > acc->hi ? hi : acc->hi;
     acc->tested += (uint32_t)(hi - lo);
     acc->spans++;
@@ -879,7 +881,7 @@ static __attribute__((noinline)) void tiny_list(frame *f, rowacc *acc, int32_t y
 
 ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, shade_format fmt, unsigned bpp)
 {
-    rowacc acc = {f->touch_lo, f->touch_hi, 0, 0, 0, 0};
+    rowacc acc = {f->touch_hi, 0, 0, 0, 0};
     uint8_t *const pool = f->pool; /* the records lie a constant apart (work.c sets f->rec_stride so) */
     light_cache lc;
     lc.object = -1;
@@ -900,11 +902,10 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
         i = next;
     }
     if (f->head_tiny != NIL) /* depth-tested anyway: after the triangles, whose spans they
-                                would push inside the hull */
+                                would push into the tested loops */
         tiny_list(f, &acc, y);
     if (f->head_ngon != NIL)
         (mode == SHADE_FLAT ? ngon_list_flat : mode == SHADE_GOURAUD ? ngon_list_gouraud : ngon_list_phong)(f, &acc, y);
-    f->touch_lo = acc.lo;
     f->touch_hi = acc.hi;
     f->st.spans += acc.spans;
     f->st.span_pixels += acc.untested + acc.tested;
