@@ -188,6 +188,24 @@ static inline shade_recip recip_of(uint64_t d)
     return r;
 }
 
+/* The same for 0 < d < 2^32 (an edge's height, a vertex's depth), from its one word: with
+ * s = clz64(d) = 32 + clz32(d), d << s has d << clz32(d) on top and nothing below, so nothing
+ * rounds up and the two agree exactly (tests/test_step.c holds them to each other); a
+ * Cortex-M counts a 32-bit word's leading zeros and shifts it in a few instructions where the
+ * 64-bit forms take a dozen. */
+static inline shade_recip recip_of32(uint32_t d)
+{
+#if defined(__ARM_ARCH_6M__)
+    const unsigned s = recip_clz64_halving(d) - 32;
+#elif defined(__GNUC__)
+    const unsigned s = (unsigned)__builtin_clz(d);
+#else
+    const unsigned s = recip_clz64(d) - 32;
+#endif
+    const shade_recip r = {recip_mantissa(d << s), 63 - s};
+    return r;
+}
+
 /* The reciprocal of a d b from those of a and b (1/(ab) = ma mb / 2^(sha + shb)), within
  * 2^-27; the scales must leave sh - 32 below 64 (for a depth and a tan they do: recip_div). */
 static inline shade_recip recip_mul(shade_recip a, shade_recip b)

@@ -346,7 +346,7 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
         const int32_t dy = bot->y_q4 - top->y_q4, off = 16 * r0 + 8 - top->y_q4;
         const int64_t dxq = (int64_t)(bot->x_q4 - top->x_q4) * 4096; /* q28_4 to q16_16 */
         /* the textbook's dI = (I2 - I1) / (y2 - y1) for every value, by one reciprocal */
-        const shade_recip rdy = recip_of((uint64_t)dy);
+        const shade_recip rdy = recip_of32((uint32_t)dy);
         const unsigned na = f->nattr;
         if (off < 16) { /* the usual case, the edge's top within a row above its first */
             /* step_edge_delta_start's values, exactly, with each numerator's scale taken out

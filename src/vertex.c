@@ -156,7 +156,7 @@ PER_VERTEX void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32
     /* |e| < 2^31 and the scales <= 2^31, so each numerator stays under 2^62. The divisions
      * are multiplications by reciprocals (recip.h: a Cortex-M has no 64-bit divide), the
      * depth's taken here once, tan's once a frame. */
-    const shade_recip rd = recip_of((uint64_t)depth);
+    const shade_recip rd = recip_of32((uint32_t)depth); /* depth < 2^31 */
     /* depth in [2^4, 2^31) and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
     *x_q4 = clamp_screen(recip_div(PROJ_NUM(f->proj_x, (int32_t)e[0]), recip_mul(rd, f->r_tan_x)));
     *y_q4 = clamp_screen(-recip_div(PROJ_NUM(f->proj_y, (int32_t)e[1]), recip_mul(rd, f->r_tan_y)));

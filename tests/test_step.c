@@ -213,6 +213,24 @@ static void test_recip(void **state)
     }
 }
 
+/* recip_of32, for divisors of one word, is recip_of exactly: every bit length, both ends. */
+static void test_recip_of32(void **state)
+{
+    (void)state;
+    for (int trial = 0; trial < 1000000; trial++) {
+        const unsigned bits = 1 + (unsigned)(rnd() % 32);
+        const uint32_t d = (uint32_t)(rnd() >> (64 - bits)) | 1u;
+        const shade_recip a = recip_of32(d), b = recip_of(d);
+        assert_int_equal(a.m, b.m);
+        assert_int_equal(a.sh, b.sh);
+    }
+    static const uint32_t ends[6] = {1, 2, 3, 0x7FFFFFFFu, 0x80000000u, 0xFFFFFFFFu};
+    for (int k = 0; k < 6; k++) {
+        assert_int_equal(recip_of32(ends[k]).m, recip_of(ends[k]).m);
+        assert_int_equal(recip_of32(ends[k]).sh, recip_of(ends[k]).sh);
+    }
+}
+
 /* recip_div_shl, the n-gon edges' short form, gives recip_div's quotient of a 2^t exactly. */
 static void test_recip_div_shl(void **state)
 {
@@ -242,7 +260,8 @@ int main(void)
         cmocka_unit_test(test_edge_drift),
         cmocka_unit_test(test_edge_start),
         cmocka_unit_test(test_span_drift),
-        cmocka_unit_test(test_recip), cmocka_unit_test(test_recip_div_shl), cmocka_unit_test(test_mul_halves),
+        cmocka_unit_test(test_recip), cmocka_unit_test(test_recip_of32), cmocka_unit_test(test_recip_div_shl),
+        cmocka_unit_test(test_mul_halves),
     };
     return cmocka_run_group_tests_name("step", tests, NULL, NULL);
 }
