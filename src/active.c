@@ -78,9 +78,12 @@ static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g,
     unsigned n = 3;
     int clipped;
     const shade_mesh *m = f->s->objects[oi].mesh;
-    /* the short way (frame.h) for a triangle mesh's triangle */
-    if (!(shade__triangle_mesh(m) && shade__load_triangle(f, &f->obj[oi], m, m->indices + 3 * p, pv, mode)) &&
-        shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW)
+    /* the short way (frame.h) for a polygon in the cache band, a triangle mesh's or another's
+     * (an385 Gouraud 103.7 -> 102.4 instructions a covered pixel for the other), and the
+     * general one, through the clipper, otherwise */
+    const int loaded = shade__triangle_mesh(m) ? shade__load_triangle(f, &f->obj[oi], m, m->indices + 3 * p, pv, mode)
+                                               : shade__load_polygon(f, &f->obj[oi], m, p, pv, &n, mode);
+    if (!loaded && shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW)
         return; /* cannot happen: the polygon pass filed only drawable polygons */
     const uint16_t i = take_rec(f);
     rec_head *h = rec_at(f, i);

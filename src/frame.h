@@ -540,6 +540,28 @@ static inline __attribute__((always_inline)) int shade__load_triangle(frame *f, 
     return 1;
 }
 
+/* The same for any polygon p of a mesh not all of triangles: its vertices into pv (*n of
+ * them) with their attributes, or 0 when one lies outside the cache band. */
+static inline __attribute__((always_inline)) int shade__load_polygon(frame *f, const objstate *o, const shade_mesh *m,
+                                                                     uint32_t p, pvert *pv, unsigned *n,
+                                                                     shade_shading mode)
+{
+    const vcache *vc = f->vc + o->first_vertex;
+    const uint32_t first = shade_mesh_poly_first(m, p), count = shade_mesh_poly_count(m, p);
+    const uint16_t *idx = m->indices + first;
+    for (uint32_t k = 0; k < count; k++)
+        if (vc[idx[k]].x == VC_CLIPPED)
+            return 0;
+    const int32_t cx = 8 * f->w, cy = 8 * f->h;
+    for (uint32_t k = 0; k < count; k++) {
+        const vcache *c = &vc[idx[k]];
+        pv[k].x_q4 = cx + c->x, pv[k].y_q4 = cy + c->y, pv[k].z = (uint32_t)c->z << 16;
+        shade__vertex_attrs_in(f, o, m, idx[k], pv[k].a, mode);
+    }
+    *n = count;
+    return 1;
+}
+
 /* A mesh all of triangles, its indices three a polygon. */
 static inline int shade__triangle_mesh(const shade_mesh *m)
 {

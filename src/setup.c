@@ -122,8 +122,11 @@ static inline void plane(int64_t d1, int64_t d2, const int32_t dx[2], const int3
  * library call; the values are the same. Measured under QEMU -icount, the sphere's Gouraud
  * frame: M3 52.1 -> 51.8 instructions a covered pixel, M0 101.5 -> 100.7. */
 #if defined(__arm__) /* a host's 64-bit product is one instruction too: the tests would only add */
-static inline void plane32(int32_t e1, int32_t e2, unsigned sh, const int32_t dx[2], const int32_t dy[2],
-                           const shade_recip *rd, int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
+/* (forced inline: GCC kept one copy out of line, called four times a triangle; an385 Gouraud
+ * 104.1 -> 103.7 instructions a covered pixel, M3 sphere 46.9 -> 46.7) */
+static inline __attribute__((always_inline)) void plane32(int32_t e1, int32_t e2, unsigned sh, const int32_t dx[2],
+                                                          const int32_t dy[2], const shade_recip *rd, int neg,
+                                                          int64_t *gx, int64_t *gy, uint8_t *cut)
 {
     plane_of((recip_smul(e1, dy[1]) - recip_smul(e2, dy[0])) * (16 << sh),
              (recip_smul(e2, dx[0]) - recip_smul(e1, dx[1])) * (16 << sh), rd, neg, gx, gy, cut);
@@ -308,7 +311,9 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_b
     t->at = 0;
 }
 
-uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row)
+/* One body per mode, as the triangle's (na its attributes, a constant where it is inlined). */
+static inline __attribute__((always_inline)) uint16_t ngon_setup_body(frame *f, ngon_rec *g, const pvert *pv,
+                                                                      unsigned n, int32_t row, unsigned na)
 {
     uint16_t head = NIL;
     int32_t y_last = -1;
@@ -317,7 +322,7 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
      * (tri_setup keeps its own form, short-circuit over its three vertices: this loop shared
      * with it measured worse, M3 sphere 49.4 -> 49.7.) */
     uint8_t clamp = 0;
-    if (f->s->shading == SHADE_GOURAUD) {
+    if (na == 3) { /* Gouraud */
         uint32_t span[3];
         for (unsigned c = 0; c < 3; c++)
             span[c] = (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
@@ -347,7 +352,6 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
         const int64_t dxq = (int64_t)(bot->x_q4 - top->x_q4) * 4096; /* q28_4 to q16_16 */
         /* the textbook's dI = (I2 - I1) / (y2 - y1) for every value, by one reciprocal */
         const shade_recip rdy = recip_of32((uint32_t)dy);
-        const unsigned na = f->nattr;
         if (off < 16) { /* the usual case, the edge's top within a row above its first */
             /* step_edge_delta_start's values, exactly, with each numerator's scale taken out
              * of it (recip_div_shl): 16 for a row times x's 2^12 (q28_4 to q16_16), depth's
@@ -359,7 +363,7 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
             const int64_t dz = recip_div_shl((int32_t)(bot->z >> 16) - (int32_t)(top->z >> 16), 20, rdy);
             e->dz = (uint32_t)dz;
             e->z = (uint32_t)(top->z + shade_asr64(dz * off, 4));
-            if (f->s->shading == SHADE_GOURAUD)
+            if (na == 3) /* Gouraud */
                 for (unsigned c = 0; c < na; c++) {
                     const int32_t d = (int32_t)recip_div_shl(bot->a[c] - top->a[c], 4, rdy); /* < 2^29 */
                     e->attr[na + c] = d;
@@ -402,6 +406,15 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
     g->h.y_last = (int16_t)y_last;
     g->edges = head;
     return head;
+}
+
+uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row)
+{
+    switch (f->nattr) {
+    case 0: return ngon_setup_body(f, g, pv, n, row, 0);
+    case 3: return ngon_setup_body(f, g, pv, n, row, 3);
+    default: return ngon_setup_body(f, g, pv, n, row, 6);
+    }
 }
 
 uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p)
