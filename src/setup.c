@@ -98,7 +98,8 @@ static inline int64_t clamp_grad(int64_t g, uint8_t *cut)
  * d/dx and d/dy, each a division by twice the signed area den, done as a multiplication by
  * its reciprocal rd (recip.h; neg: den < 0). The numerators are (d1 dy1 - d2 dy0) 16 and
  * (d2 dx0 - d1 dx1) 16 for d1 = a1 - a0 and d2 = a2 - a0, each below 2^33, so below 2^56. */
-static inline void plane_of(int64_t nx, int64_t ny, const shade_recip *rd, int neg, int64_t *gx, int64_t *gy, uint8_t *cut)
+static inline __attribute__((always_inline)) void plane_of(int64_t nx, int64_t ny, const shade_recip *rd, int neg,
+                                                           int64_t *gx, int64_t *gy, uint8_t *cut)
 {
     *gx = recip_div_flip(nx, neg, *rd);
     *gy = recip_div_flip(ny, neg, *rd);
@@ -122,8 +123,9 @@ static inline void plane(int64_t d1, int64_t d2, const int32_t dx[2], const int3
  * library call; the values are the same. Measured under QEMU -icount, the sphere's Gouraud
  * frame: M3 52.1 -> 51.8 instructions a covered pixel, M0 101.5 -> 100.7. */
 #if defined(__arm__) /* a host's 64-bit product is one instruction too: the tests would only add */
-/* (forced inline: GCC kept one copy out of line, called four times a triangle; an385 Gouraud
- * 104.1 -> 103.7 instructions a covered pixel, M3 sphere 46.9 -> 46.7) */
+/* (forced inline, as plane_of: GCC kept one copy of each out of line, called four times a
+ * triangle; an385 Gouraud 104.1 -> 103.7 -> 101.8 instructions a covered pixel with the two,
+ * M3 sphere 46.9 -> 46.4) */
 static inline __attribute__((always_inline)) void plane32(int32_t e1, int32_t e2, unsigned sh, const int32_t dx[2],
                                                           const int32_t dy[2], const shade_recip *rd, int neg,
                                                           int64_t *gx, int64_t *gy, uint8_t *cut)
@@ -323,12 +325,12 @@ static inline __attribute__((always_inline)) uint16_t ngon_setup_body(frame *f, 
      * with it measured worse, M3 sphere 49.4 -> 49.7.) */
     uint8_t clamp = 0;
     if (na == 3) { /* Gouraud */
-        uint32_t span[3];
-        for (unsigned c = 0; c < 3; c++)
-            span[c] = (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
-        for (unsigned k = 0; k < n; k++)
-            for (unsigned c = 0; c < 3; c++)
-                clamp |= (uint32_t)(pv[k].a[c] - CLAMP_MARGIN) > span[c];
+        const uint32_t s0 = (uint32_t)(f->chan_max[0] - 2 * CLAMP_MARGIN),
+                       s1 = (uint32_t)(f->chan_max[1] - 2 * CLAMP_MARGIN),
+                       s2 = (uint32_t)(f->chan_max[2] - 2 * CLAMP_MARGIN);
+        for (unsigned k = 0; k < n; k++) /* a vertex's three at once: no branch between them */
+            clamp |= (uint8_t)(((uint32_t)(pv[k].a[0] - CLAMP_MARGIN) > s0) | ((uint32_t)(pv[k].a[1] - CLAMP_MARGIN) > s1) |
+                               ((uint32_t)(pv[k].a[2] - CLAMP_MARGIN) > s2));
     }
     g->h.clamp = clamp;
     for (unsigned k = 0; k < n; k++) {
