@@ -120,6 +120,22 @@ static double plane_at(const pvert *v, int k, double x, double y)
     return v[0].a[k] + gx * (x - v[0].x_q4) + gy * (y - v[0].y_q4);
 }
 
+/* A random triangle on and around a 320x240 screen, its attributes in [0, amax]; 0 when it
+ * is smaller than a few pixels (those are the tiny path's). */
+static int random_triangle(pvert v[3], const int32_t amax[3])
+{
+    for (int k = 0; k < 3; k++) {
+        v[k].x_q4 = rand_in(-16 * 100, 16 * 420);
+        v[k].y_q4 = rand_in(-16 * 100, 16 * 340);
+        v[k].z = (uint32_t)rand_in(DEPTH_MIN, DEPTH_MAX) << 16;
+        for (int a = 0; a < 3; a++)
+            v[k].a[a] = rand_in(0, amax[a]);
+    }
+    const int64_t area = (int64_t)(v[1].x_q4 - v[0].x_q4) * (v[2].y_q4 - v[0].y_q4) -
+                         (int64_t)(v[2].x_q4 - v[0].x_q4) * (v[1].y_q4 - v[0].y_q4);
+    return llabs(area) >= 16 * 16 * 4;
+}
+
 static void test_triangle_setup(void **state)
 {
     (void)state;
@@ -131,18 +147,10 @@ static void test_triangle_setup(void **state)
     assert_true(shade__rec_stride(SHADE_GOURAUD) <= sizeof mem);
     double worst = 0;
     int made = 0;
+    const int32_t full[3] = {INTENSITY_MAX, INTENSITY_MAX, INTENSITY_MAX};
     for (int trial = 0; trial < 3000; trial++) {
         pvert v[3];
-        for (int k = 0; k < 3; k++) {
-            v[k].x_q4 = rand_in(-16 * 100, 16 * 420);
-            v[k].y_q4 = rand_in(-16 * 100, 16 * 340);
-            v[k].z = (uint32_t)rand_in(DEPTH_MIN, DEPTH_MAX) << 16;
-            for (int a = 0; a < 3; a++)
-                v[k].a[a] = rand_in(0, INTENSITY_MAX);
-        }
-        const int64_t area = (int64_t)(v[1].x_q4 - v[0].x_q4) * (v[2].y_q4 - v[0].y_q4) -
-                             (int64_t)(v[2].x_q4 - v[0].x_q4) * (v[1].y_q4 - v[0].y_q4);
-        if (llabs(area) < 16 * 16 * 4) /* keep to triangles of a few pixels or more */
+        if (!random_triangle(v, full))
             continue;
         int32_t ymin = v[0].y_q4, ymax = v[0].y_q4;
         for (int k = 1; k < 3; k++)
@@ -210,16 +218,7 @@ static void test_triangle_setup_rgb64(void **state)
     int packed = 0, kept = 0;
     for (int trial = 0; trial < 3000; trial++) {
         pvert v[3];
-        for (int k = 0; k < 3; k++) {
-            v[k].x_q4 = rand_in(-16 * 100, 16 * 420);
-            v[k].y_q4 = rand_in(-16 * 100, 16 * 340);
-            v[k].z = (uint32_t)rand_in(DEPTH_MIN, DEPTH_MAX) << 16;
-            for (int a = 0; a < 3; a++)
-                v[k].a[a] = rand_in(0, max[a]);
-        }
-        const int64_t area = (int64_t)(v[1].x_q4 - v[0].x_q4) * (v[2].y_q4 - v[0].y_q4) -
-                             (int64_t)(v[2].x_q4 - v[0].x_q4) * (v[1].y_q4 - v[0].y_q4);
-        if (llabs(area) < 16 * 16 * 4)
+        if (!random_triangle(v, max))
             continue;
         const int32_t top = v[0].y_q4 < v[1].y_q4 ? (v[0].y_q4 < v[2].y_q4 ? v[0].y_q4 : v[2].y_q4)
                                                   : (v[1].y_q4 < v[2].y_q4 ? v[1].y_q4 : v[2].y_q4);
