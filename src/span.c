@@ -137,13 +137,6 @@ ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t 
 }
 
 #if !defined(__arm__)
-/* A host's Gouraud RGB565 channels as one 64-bit number (frame.h, rgb64_pack). Its pixel is
- * one multiply: the channels' integer parts (bits 16-20, 37-42, 59-63) times
- * 1 + 2^16 + 2^32 land side by side in bits 48-63, r g b, and nothing else the product holds
- * reaches them (the copies lie at 16-20, 32-36 and 37-42, or past bit 63). Callgrind, the
- * sphere's Gouraud frame: 2,088,291 -> 1,813,122 instructions, a pixel 19 -> 11 untested and
- * 22 -> 15 tested; the frames byte for byte the same. A Cortex-M's 64-bit add and product
- * cost more than its three adds (gouraud_loop). */
 /* 1 + 2^16 + 2^32, in a register: GCC makes a constant's product two shifts and two adds */
 ALWAYS_INLINE uint64_t g565_gather(void)
 {
@@ -152,6 +145,13 @@ ALWAYS_INLINE uint64_t g565_gather(void)
     return gather;
 }
 
+/* The RGB565 word of a host's Gouraud channels as one 64-bit number (frame.h, rgb64_pack),
+ * from one multiply: the channels' integer parts (bits 16-20, 37-42, 59-63) times
+ * 1 + 2^16 + 2^32 land side by side in bits 48-63, r g b, and nothing else the product holds
+ * reaches them (the copies lie at 16-20, 32-36 and 37-42, or past bit 63). Callgrind, the
+ * sphere's Gouraud frame: 2,088,291 -> 1,813,122 instructions, a pixel 19 -> 11 untested and
+ * 22 -> 15 tested; the frames byte for byte the same. A Cortex-M's 64-bit add and product
+ * cost more than its three adds (gouraud_loop). */
 ALWAYS_INLINE uint32_t g565_word(uint64_t c, uint64_t gather)
 {
     const uint64_t ints = UINT64_C(0x1F) << 59 | UINT64_C(0x3F) << 37 | UINT64_C(0x1F) << 16;
