@@ -115,10 +115,11 @@ static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g,
     } else {
         h->kind = REC_NGON;
         shade__ngon_setup(f, (ngon_rec *)h, pv, n, row);
-        /* n-gons in a list of their own, drawn after the triangles (which would otherwise land
-         * left of what the row has drawn: span.c), and the convex ones among them
-         * in x order, as the triangles are (but Phong's, whose spans are all depth-tested),
-         * the search from the row's last such insertion when that lies to the left */
+        /* n-gons in a list of their own, drawn after the triangles (whose spans would otherwise
+         * land left of what the row has drawn and take the depth test: span.c), and the
+         * convex ones among them in x order, as the triangles are (but Phong's, whose spans
+         * are all depth-tested), the search from the row's last such insertion when that lies
+         * to the left */
         uint16_t *link = &f->head_ngon;
         int32_t x, ox;
         if (mode != SHADE_PHONG && ngon_left(f, (const ngon_rec *)h, &x)) {

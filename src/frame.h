@@ -307,8 +307,8 @@ typedef struct frame {
     size_t rec_stride;
     uint32_t rec_capacity;
     uint16_t free_rec;
-    uint16_t head_tiny;    /* the tiny triangles, drawn first on each row */
-    uint16_t head_rec;     /* the triangles, drawn next */
+    uint16_t head_rec;     /* the triangles, drawn first on each row */
+    uint16_t head_tiny;    /* the tiny triangles, drawn next (span.c) */
     uint16_t head_ngon;    /* the n-gons, after them: see shade__activate */
     uint16_t last_insert;  /* the triangle this row's activations put in last, or NIL */
     uint16_t last_prev;    /* the record it went in after then (NIL: the head) */
@@ -372,6 +372,9 @@ void shade__face_normal_raw(const shade_mesh *m, uint32_t polygon, int64_t n[3])
 /* vertex.c, for flat set-up: (x, y, z) scaled to unit length in q2_14 through the reciprocal
  * root (to a unit in the last place); 0 for a zero vector */
 int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out);
+
+/* mesh.c: the unit face normal flat shading lights, as shade_face_normals stores it */
+shade_vec3_q14 shade__face_normal_fast(const shade_mesh *m, uint32_t polygon);
 
 /* The values a mode interpolates: none (flat), r g b (Gouraud), a normal and an eye position
  * (Phong). */
@@ -541,7 +544,9 @@ static inline __attribute__((always_inline)) int shade__load_triangle(frame *f, 
 }
 
 /* The same for any polygon p of a mesh not all of triangles: its vertices into pv (*n of
- * them) with their attributes, or 0 when one lies outside the cache band. */
+ * them) with their attributes, or 0 when one lies outside the cache band. (The triangle's
+ * form above is not this with three: it keeps its entries' addresses from the test to the
+ * loads, and through this loop the host's sphere took 1 % more.) */
 static inline __attribute__((always_inline)) int shade__load_polygon(frame *f, const objstate *o, const shade_mesh *m,
                                                                      uint32_t p, pvert *pv, unsigned *n,
                                                                      shade_shading mode)

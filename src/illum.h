@@ -123,4 +123,14 @@ ILLUM_INLINE void phong_fast(const fast_lights *fl, unsigned count, int spec, in
     rgb[2] = (uint32_t)(c2 > INTENSITY_MAX ? INTENSITY_MAX : c2) + 32768u;
 }
 
+/* The fast model for a vertex or a face, one light without a specular term (the common
+ * case) in its own unrolled copy. */
+ILLUM_INLINE void phong_fast_lit(const fast_lights *fl, int spec, int32_t nx, int32_t ny, int32_t nz, uint32_t rgb[3])
+{
+    if (fl->count == 1 && !spec)
+        phong_fast(fl, 1, 0, nx, ny, nz, rgb);
+    else
+        phong_fast(fl, fl->count, spec, nx, ny, nz, rgb);
+}
+
 #endif

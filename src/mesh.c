@@ -101,13 +101,19 @@ int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out
     return shade_unit_q14(n[0], n[1], n[2], out);
 }
 
+shade_vec3_q14 shade__face_normal_fast(const shade_mesh *m, uint32_t polygon)
+{
+    int64_t raw[3];
+    shade_vec3_q14 n;
+    shade__face_normal_raw(m, polygon, raw);
+    shade__unit_fast_q14(raw[0], raw[1], raw[2], &n);
+    return n;
+}
+
 void shade_face_normals(const shade_mesh *m, shade_vec3_q14 *out)
 {
-    for (uint32_t p = 0; p < m->polygon_count; p++) {
-        int64_t n[3];
-        shade__face_normal_raw(m, p, n);
-        shade__unit_fast_q14(n[0], n[1], n[2], &out[p]);
-    }
+    for (uint32_t p = 0; p < m->polygon_count; p++)
+        out[p] = shade__face_normal_fast(m, p);
 }
 
 void shade_vertex_normals(const shade_mesh *m, shade_normal_sum *sum, shade_vec3_q14 *out)

@@ -423,22 +423,13 @@ uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p)
 {
     const objstate *o = &f->obj[oi];
     const shade_mesh *m = f->s->objects[oi].mesh;
-    shade_vec3_q14 n;
-    if (m->face_normals) { /* stored: shade_face_normals, the same values as below */
-        n = m->face_normals[p];
-    } else {
-        int64_t raw[3];
-        shade__face_normal_raw(m, p, raw);
-        shade__unit_fast_q14(raw[0], raw[1], raw[2], &n);
-    }
+    /* stored (shade_face_normals) or found: the same values */
+    shade_vec3_q14 n = m->face_normals ? m->face_normals[p] : shade__face_normal_fast(m, p);
     n = shade__eye_normal(o, n);
     uint32_t r, g, b;
     if (o->phong_fast) { /* directional lights, viewer at infinity: the vertices' fast model */
         uint32_t rgb[3]; /* q8_16 with half a step added */
-        if (o->fl.count == 1 && !o->fl_spec) /* the common one light, its loop unrolled */
-            phong_fast(&o->fl, 1, 0, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
-        else
-            phong_fast(&o->fl, o->fl.count, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        phong_fast_lit(&o->fl, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
         r = rgb[0] >> 16, g = rgb[1] >> 16, b = rgb[2] >> 16;
     } else {
         int64_t e[3];

@@ -461,11 +461,11 @@ ALWAYS_INLINE void fill_body(frame *f, rowacc *acc, light_cache *lc, const rec_h
 static __attribute__((noinline)) void fill_rare(frame *f, rowacc *acc, const rec_head *h, int32_t x, int32_t n,
                                                 const uint32_t *v, int fresh_row)
 {
-#define FILL_FORMATS(mode)                                                                                 \
-    switch (f->format) {                                                                                   \
-    case SHADE_GRAY8: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_GRAY8, 1); break;         \
-    case SHADE_RGB565: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_RGB565, 2); break;       \
-    default: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_RGB888, 3); break;                 \
+#define FILL_FORMATS(mode)                                                                               \
+    switch (f->format) {                                                                                 \
+    case SHADE_GRAY8: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_GRAY8, 1); break;   \
+    case SHADE_RGB565: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_RGB565, 2); break; \
+    default: fill_body(f, acc, NULL, h, x, n, v, fresh_row, h->clamp, mode, SHADE_RGB888, 3); break;           \
     }
     if (f->s->shading == SHADE_FLAT)
         FILL_FORMATS(SHADE_FLAT)
@@ -474,12 +474,20 @@ static __attribute__((noinline)) void fill_rare(frame *f, rowacc *acc, const rec
 #undef FILL_FORMATS
 }
 
-ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
-                        const uint32_t *v, shade_shading mode, shade_format fmt, unsigned bpp)
+/* A span of n pixels from x into the row's right end and counters: whether it lies right of
+ * everything drawn so far, so needs no depth test. */
+ALWAYS_INLINE int span_start(rowacc *acc, int32_t x, int32_t n)
 {
     const int fresh_row = x >= acc->hi;
     acc->hi = x + n > acc->hi ? x + n : acc->hi;
     acc->spans++;
+    return fresh_row;
+}
+
+ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *h, int32_t x, int32_t n,
+                        const uint32_t *v, shade_shading mode, shade_format fmt, unsigned bpp)
+{
+    const int fresh_row = span_start(acc, x, n);
     if (mode != SHADE_PHONG && (!fresh_row || (mode == SHADE_GOURAUD && h->clamp && !ends_in_range(v, n, fmt))))
         fill_rare(f, acc, h, x, n, v, fresh_row);
     else
@@ -488,10 +496,6 @@ ALWAYS_INLINE void fill(frame *f, rowacc *acc, light_cache *lc, const rec_head *
 
 /* ---- triangles -------------------------------------------------------------------------- */
 
-/* One row of a triangle with na attributes: the span between its edges from the values where
- * they stand (read straight from the record, so that nothing is held across the pixel loop),
- * then the step down, and at its event row the switch to the lower short edge or, after its
- * last row, 1: retire it. */
 #if TRI_RGB64
 /* A triangle's span from its channels as one number (frame.h, TRI_RGB64): fill's work for it,
  * the untested loop inline and the tested one out of line. */
@@ -506,10 +510,7 @@ ALWAYS_INLINE void fill_rgb64(frame *f, rowacc *acc, int32_t x, int32_t n, uint3
 {
     uint8_t *px = f->row + (size_t)x * 2;
     uint32_t *zr = f->zrow + x;
-    const int fresh_row = x >= acc->hi;
-    acc->hi = x + n > acc->hi ? x + n : acc->hi;
-    acc->spans++;
-    if (fresh_row) {
+    if (span_start(acc, x, n)) {
         (void)g565_loop(px, zr, n, z, dz, c, dc, 0);
         acc->untested += (uint32_t)n;
     } else {
@@ -519,6 +520,10 @@ ALWAYS_INLINE void fill_rgb64(frame *f, rowacc *acc, int32_t x, int32_t n, uint3
 }
 #endif
 
+/* One row of a triangle with na attributes: the span between its edges from the values where
+ * they stand (read straight from the record, so that nothing is held across the pixel loop),
+ * then the step down, and at its event row the switch to the lower short edge or, after its
+ * last row, 1: retire it. rgb64: its channels are one number (TRI_RGB64). */
 ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
                           shade_format fmt, unsigned bpp, int rgb64)
 {

@@ -247,10 +247,7 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
         f->vc_n[i] = n;
     } else if (o->phong_fast) { /* directional lights, viewer at infinity: the fast model */
         uint32_t rgb[3];        /* q8_16 with half a step added */
-        if (o->fl.count == 1 && !o->fl_spec) /* the common one light, its loop unrolled */
-            phong_fast(&o->fl, 1, 0, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
-        else
-            phong_fast(&o->fl, o->fl.count, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        phong_fast_lit(&o->fl, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
         f->vc_rgb[i] = vc_rgb_from_q16(rgb[0] - 32768u, rgb[1] - 32768u, rgb[2] - 32768u); /* less the half step */
     } else {
         int64_t e[3];
