@@ -56,22 +56,8 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
     const uint32_t nidx = shade_mesh_poly_first(me, me->polygon_count);
     const uint32_t uniform = uniform_poly_size(me); /* all triangles, say: no poly_start */
     const shade_q16 extent = quantise ? quantised_extent(me) : 0;
-    if (quantise) {
-        fprintf(f, "/* q1_15 fractions of the extent, %d / 65536 */\n", extent);
-        fprintf(f, "static const shade_vec3_q15 %s_positions_q15[%u] = {\n", name, me->vertex_count);
-        for (uint32_t i = 0; i < me->vertex_count; i++)
-            fprintf(f, "    {%d, %d, %d},\n", to_q15(me->positions[i].x, extent), to_q15(me->positions[i].y, extent),
-                    to_q15(me->positions[i].z, extent));
-    } else {
-        fprintf(f, "static const shade_vec3 %s_positions[%u] = {\n", name, me->vertex_count);
-        for (uint32_t i = 0; i < me->vertex_count; i++)
-            fprintf(f, "    {%d, %d, %d},\n", me->positions[i].x, me->positions[i].y, me->positions[i].z);
-    }
-    fprintf(f, "};\n\nstatic const shade_vec3_q14 %s_normals[%u] = {\n", name, me->vertex_count);
-    for (uint32_t i = 0; i < me->vertex_count; i++)
-        fprintf(f, "    {%d, %d, %d},\n", me->normals[i].x, me->normals[i].y, me->normals[i].z);
-    /* the face normals as the renderer would find them from these very positions (quantised
-     * ones give slightly different directions), so the frames are the same with them */
+    /* the positions as written, and the face normals the renderer would find from them
+     * (quantised ones give slightly different directions), so the frames are the same */
     shade_vec3_q14 *fnrm = calloc(me->polygon_count ? me->polygon_count : 1, sizeof *fnrm);
     shade_vec3_q15 *q15 = quantise ? calloc(me->vertex_count, sizeof *q15) : NULL;
     if (!fnrm || (quantise && !q15)) {
@@ -86,6 +72,19 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
         qm.positions = NULL, qm.positions_q15 = q15, qm.extent_q16 = extent;
     }
     shade_face_normals(&qm, fnrm);
+    if (quantise) {
+        fprintf(f, "/* q1_15 fractions of the extent, %d / 65536 */\n", extent);
+        fprintf(f, "static const shade_vec3_q15 %s_positions_q15[%u] = {\n", name, me->vertex_count);
+        for (uint32_t i = 0; i < me->vertex_count; i++)
+            fprintf(f, "    {%d, %d, %d},\n", q15[i].x, q15[i].y, q15[i].z);
+    } else {
+        fprintf(f, "static const shade_vec3 %s_positions[%u] = {\n", name, me->vertex_count);
+        for (uint32_t i = 0; i < me->vertex_count; i++)
+            fprintf(f, "    {%d, %d, %d},\n", me->positions[i].x, me->positions[i].y, me->positions[i].z);
+    }
+    fprintf(f, "};\n\nstatic const shade_vec3_q14 %s_normals[%u] = {\n", name, me->vertex_count);
+    for (uint32_t i = 0; i < me->vertex_count; i++)
+        fprintf(f, "    {%d, %d, %d},\n", me->normals[i].x, me->normals[i].y, me->normals[i].z);
     fprintf(f, "};\n\nstatic const shade_vec3_q14 %s_face_normals[%u] = {\n", name, me->polygon_count ? me->polygon_count : 1);
     for (uint32_t p = 0; p < me->polygon_count; p++)
         fprintf(f, "    {%d, %d, %d},\n", fnrm[p].x, fnrm[p].y, fnrm[p].z);
