@@ -105,6 +105,8 @@ typedef struct fast_lights {
 /* Per object, once a frame. */
 typedef struct objstate {
     int64_t to_eye_q16[3][4]; /* view after model, scale folded in, then the move */
+    int64_t eye_bias[3];      /* the move times 2^16, plus 2^15: the rounding and the move in
+                                 one add (vertex.c) */
     int32_t to_eye32[3][3];   /* its rotation and scale again, when they fit 32 bits (eye32) */
     uint8_t eye32;
     shade_mat3 normal_rot;    /* its rotation part, for normals */

@@ -404,7 +404,8 @@ static inline __attribute__((always_inline)) uint16_t ngon_setup_body(frame *f, 
         last = dir;
     }
     turns += first != last; /* and round from the last edge to the first */
-    g->monotone = turns <= 2;
+    /* (a polygon with rows has an edge down each side; the row takes the first two on trust) */
+    g->monotone = turns <= 2 && head != NIL && ((const nedge_rec *)rec_at(f, head))->h.next != NIL;
     g->h.y_last = (int16_t)y_last;
     g->edges = head;
     return head;

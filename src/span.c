@@ -766,15 +766,16 @@ ALWAYS_INLINE void edge_step(nedge_rec *e, unsigned na)
         e->attr[k] = step_add(e->attr[k], e->attr[na + k]);
 }
 
-/* A monotone n-gon's row: its two crossings are the first two edges (setup.c), one span, and
- * an edge that ends on this row leaves the list at once. */
-ALWAYS_INLINE int ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
+/* A monotone n-gon's row: its two crossings are the first two edges, one span, and an edge
+ * that ends on this row leaves the list at once. Every row of a monotone n-gon crosses exactly
+ * two of its edges, one down each side; the list is in the order of their first rows, and the
+ * finished ones have left it, so those two come first: no search, no test (setup.c, and
+ * tests/test_stages.c holds set-up to it). */
+ALWAYS_INLINE void ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t y, unsigned na, shade_shading mode)
 {
     uint8_t *const pool = f->pool;
-    nedge_rec *a = g->edges == NIL ? NULL : rec_in(pool, mode, g->edges);
-    nedge_rec *b = a && a->h.next != NIL ? rec_in(pool, mode, a->h.next) : NULL;
-    if (!b || a->y_first > y || b->y_first > y)
-        return 0; /* cannot happen for a monotone polygon; the general row copes */
+    nedge_rec *a = rec_in(pool, mode, g->edges);
+    nedge_rec *b = rec_in(pool, mode, a->h.next);
     const int swap = cross_before(b, a);
     if (mode == SHADE_GOURAUD) /* its one span inline (an385 -0.5 instructions a pixel; flat's
                                   and Phong's rows measured better with the call) */
@@ -784,7 +785,7 @@ ALWAYS_INLINE int ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t 
     edge_step(a, na);
     edge_step(b, na);
     if (a->h.y_last != y && b->h.y_last != y)
-        return 1; /* most rows: both go on */
+        return; /* most rows: both go on */
     uint16_t *link = &g->edges;
     for (unsigned k = 0; k < 2 && *link != NIL; k++) {
         rec_head *e = rec_in(pool, mode, *link);
@@ -797,7 +798,6 @@ ALWAYS_INLINE int ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t 
             link = &e->next;
         }
     }
-    return 1;
 }
 
 /* The general row: the crossings sorted, paired by the even-odd rule, every live edge stepped. */
@@ -840,7 +840,9 @@ ALWAYS_INLINE void ngon_list(frame *f, rowacc *acc, int32_t y, unsigned na, shad
     for (uint16_t i = f->head_ngon; i != NIL;) {
         ngon_rec *g = rec_in(f->pool, mode, i);
         const uint16_t next = g->h.next;
-        if (!g->monotone || !ngon_row_monotone(f, acc, g, y, na, mode))
+        if (g->monotone)
+            ngon_row_monotone(f, acc, g, y, na, mode);
+        else
             (mode == SHADE_FLAT ? ngon_general_flat : mode == SHADE_GOURAUD ? ngon_general_gouraud : ngon_general_phong)(f, acc, g, y);
         if (g->h.y_last == y)
             shade__retire_rec(f, &f->head_ngon, prev, i);

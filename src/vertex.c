@@ -4,47 +4,64 @@
 #include "illum.h"
 #include "recip.h"
 
-/* The vertex pass's per-vertex helpers, inline into it. On a Cortex-M GCC's inliner left them
- * out of line, where they cost a call a vertex (forced: M3 sphere 50.4 -> 50.2). On the host
- * it inlines them itself, given the hint (outcode not even that), and forcing them there
- * moved other code out (bunny +0.7 %). */
-#if defined(__arm__)
+/* The vertex pass's per-vertex helpers, forced inline into it: GCC's inliner left them out
+ * of line on a Cortex-M, where they cost a call a vertex (M3 sphere 50.4 -> 50.2), and on
+ * the host once outcode took 32-bit eye points (forced: sphere flat -3 %, bunny -0.7 %). */
 #define PER_VERTEX static inline __attribute__((always_inline))
-#define PER_VERTEX_TEST static inline __attribute__((always_inline))
-#else
-#define PER_VERTEX static inline
-#define PER_VERTEX_TEST static
-#endif
 
 /* Model point to eye space: e = (scale R) p + t with the scale folded into one q16_16 matrix
  * per frame. fold_transform() keeps its elements within +-256 (a rotation times the largest
  * scale), so each sum of products stays under 2^58; a quantised mesh's, up to 2^33 in q16,
  * take points below 2^15. */
+/* v as int32, saturated. On a Cortex-M one compare of its high word with its low word's
+ * sign, where the general form compares both words twice; a host's compare-and-move form
+ * measured better there (sphere flat -0.25 %). */
+static inline int32_t sat32_words(int64_t v)
+{
+#if defined(__arm__)
+    const int32_t lo = (int32_t)(uint32_t)(uint64_t)v, hi = (int32_t)shade_asr64(v, 32);
+    if (hi != shade_asr(lo, 31))
+        return hi < 0 ? INT32_MIN : INT32_MAX;
+    return lo;
+#else
+    return shade_sat32(v);
+#endif
+}
+
+/* round_shift(sum, 16) + move as one add and one shift: (sum + move 2^16 + 2^15 - (sum < 0))
+ * >> 16 floors to the same value exactly (move 2^16 is a whole multiple of 2^16, and the
+ * halves-away-from-zero rounding of a negative sum is the floor of sum + 2^15 - 1). The sums
+ * stay under 2^58 (fold_transform), the bias under 2^48. */
+static inline int32_t eye_round(int64_t sum, int64_t bias)
+{
+    return sat32_words(shade_asr64(sum + bias + shade_asr64(sum, 63), 16));
+}
+
 /* Inline here, where the vertex pass takes it for every vertex; shade__eye_point for the rest. */
-static inline void eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
+static inline void eye_point(const objstate *o, shade_vec3 p, int32_t e[3])
 {
 #if defined(__arm__)
     if (o->eye32) { /* the same products from 32-bit elements: a Cortex-M's cheaper multiply (a
                        host's 64-bit one costs the same, and the branch would only add) */
         for (int i = 0; i < 3; i++) {
             const int32_t *m = o->to_eye32[i];
-            const int64_t v = shade_round_shift(recip_smul_wide(m[0], p.x) + recip_smul_wide(m[1], p.y) +
-                                                recip_smul_wide(m[2], p.z), 16) + o->to_eye_q16[i][3];
-            e[i] = shade_sat32(v);
+            e[i] = eye_round(recip_smul_wide(m[0], p.x) + recip_smul_wide(m[1], p.y) + recip_smul_wide(m[2], p.z),
+                             o->eye_bias[i]);
         }
         return;
     }
 #endif
     for (int i = 0; i < 3; i++) {
         const int64_t *m = o->to_eye_q16[i];
-        const int64_t v = shade_round_shift(recip_smul64(m[0], p.x) + recip_smul64(m[1], p.y) + recip_smul64(m[2], p.z), 16) + m[3];
-        e[i] = shade_sat32(v);
+        e[i] = eye_round(recip_smul64(m[0], p.x) + recip_smul64(m[1], p.y) + recip_smul64(m[2], p.z), o->eye_bias[i]);
     }
 }
 
 void shade__eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
 {
-    eye_point(o, p, e);
+    int32_t e32[3];
+    eye_point(o, p, e32);
+    e[0] = e32[0], e[1] = e32[1], e[2] = e32[2];
 }
 
 /* A quantised mesh's points are q1_15 fractions of its extent: p_q16 = q15 extent_q16 / 2^15,
@@ -60,6 +77,7 @@ static void fold_transform(objstate *o, const shade_transform *t, shade_q16 exte
             o->to_eye_q16[i][j] = extent_q16 ? shade_round_shift(v * extent_q16, 15) : v;
         }
         o->to_eye_q16[i][3] = i == 0 ? t->move.x : i == 1 ? t->move.y : t->move.z;
+        o->eye_bias[i] = o->to_eye_q16[i][3] * 65536 + 32768;
     }
     o->eye32 = 1;
     for (int i = 0; i < 3; i++)
@@ -125,20 +143,35 @@ void shade__object_setup(frame *f)
     }
 }
 
-PER_VERTEX_TEST uint8_t outcode(const frame *f, const int64_t e[3])
+/* Which sides of the cache band x and y lie outside, gx and gy its half-widths at the depth. */
+static inline uint8_t band_bits(int32_t x, int32_t y, int64_t gx, int64_t gy)
 {
-    const int64_t depth = -e[2];
     uint8_t c = 0;
-    if (depth < f->s->camera.near)
-        c |= CLIP_NEAR;
+    if (x < -gx) c |= CLIP_LEFT;
+    if (x > gx) c |= CLIP_RIGHT;
+    if (y < -gy) c |= CLIP_BOTTOM;
+    if (y > gy) c |= CLIP_TOP;
+    return c;
+}
+
+/* A point behind the near plane: its band bits from the signed depth (the clipper takes them). */
+static __attribute__((noinline)) uint8_t outcode_near(const frame *f, const int32_t e[3], int64_t depth)
+{
     /* the band's half-widths are at most 2^30 (render.c) */
     const int64_t gx = shade_asr64(recip_smul64(depth, (int32_t)f->guard_kx_q16), 16),
                   gy = shade_asr64(recip_smul64(depth, (int32_t)f->guard_ky_q16), 16);
-    if (e[0] < -gx) c |= CLIP_LEFT;
-    if (e[0] > gx) c |= CLIP_RIGHT;
-    if (e[1] < -gy) c |= CLIP_BOTTOM;
-    if (e[1] > gy) c |= CLIP_TOP;
-    return c;
+    return CLIP_NEAR | band_bits(e[0], e[1], gx, gy);
+}
+
+PER_VERTEX uint8_t outcode(const frame *f, const int32_t e[3])
+{
+    const int64_t depth = -(int64_t)e[2];
+    if (depth < f->s->camera.near)
+        return outcode_near(f, e, depth);
+    /* depth in [near, 2^31] and the half-widths in [0, 2^30]: one 32 x 32-bit product each */
+    const uint32_t d = (uint32_t)depth;
+    return band_bits(e[0], e[1], (int64_t)(recip_umul(d, (uint32_t)f->guard_kx_q16) >> 16),
+                     (int64_t)(recip_umul(d, (uint32_t)f->guard_ky_q16) >> 16));
 }
 
 static int32_t clamp_screen(int64_t v)
@@ -146,22 +179,23 @@ static int32_t clamp_screen(int64_t v)
     return v > SCREEN_Q4_MAX ? SCREEN_Q4_MAX : v < -SCREEN_Q4_MAX ? -SCREEN_Q4_MAX : (int32_t)v;
 }
 
-/* Perspective projection of an eye point in front of the near plane and inside the guard band,
- * as offsets from the frame's centre: x = (x / -z) (W/2) / tan_x, y = -(y / -z) (H/2) / tan_y
- * in q28_4 rounded to nearest, and z = near / -z as q16_16 of z16. */
-PER_VERTEX void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
+/* Perspective projection of an eye point (ex, ey, -depth) in front of the near plane and
+ * inside the guard band, as offsets from the frame's centre: x = (x / -z) (W/2) / tan_x,
+ * y = -(y / -z) (H/2) / tan_y in q28_4 rounded to nearest, and z = near / -z as q16_16 of z16. */
+PER_VERTEX void project(const frame *f, int32_t ex, int32_t ey, uint32_t depth, int32_t *x_q4, int32_t *y_q4,
+                        uint32_t *z)
 {
     const shade_camera *c = &f->s->camera;
-    const int64_t depth = -e[2];
     /* |e| < 2^31 and the scales <= 2^31, so each numerator stays under 2^62. The divisions
      * are multiplications by reciprocals (recip.h: a Cortex-M has no 64-bit divide), the
      * depth's taken here once, tan's once a frame. */
-    const shade_recip rd = recip_of32((uint32_t)depth); /* depth < 2^31 */
-    /* depth in [2^4, 2^31) and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
-    *x_q4 = clamp_screen(recip_div(PROJ_NUM(f->proj_x, (int32_t)e[0]), recip_mul(rd, f->r_tan_x)));
-    *y_q4 = clamp_screen(-recip_div(PROJ_NUM(f->proj_y, (int32_t)e[1]), recip_mul(rd, f->r_tan_y)));
-    /* near <= 2^24 so near * 2^32 fits; depth >= near keeps the quotient <= 2^32 */
-    const int64_t d = recip_div((int64_t)c->near << 32, rd);
+    const shade_recip rd = recip_of32(depth); /* depth in [near, 2^31] */
+    /* depth in [2^4, 2^31] and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
+    *x_q4 = clamp_screen(recip_div(PROJ_NUM(f->proj_x, ex), recip_mul(rd, f->r_tan_x)));
+    *y_q4 = clamp_screen(-recip_div(PROJ_NUM(f->proj_y, ey), recip_mul(rd, f->r_tan_y)));
+    /* near (in [2^4, 2^24]) 2^32 / depth from one 32-bit product: rd's scale less 32 lies in
+     * [4, 31], as recip_div_shl needs, and depth >= near keeps the quotient <= 2^32 */
+    const int64_t d = recip_div_shl(c->near, 32, rd);
     const int64_t lo = (int64_t)DEPTH_MIN << 16, hi = (int64_t)DEPTH_MAX << 16;
     *z = (uint32_t)(d < lo ? lo : d > hi ? hi : d);
 }
@@ -170,7 +204,7 @@ PER_VERTEX void project(const frame *f, const int64_t e[3], int32_t *x_q4, int32
  * every polygon vertex's depth is a whole step of 2^16 (set-up's short products rely on it). */
 void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
 {
-    project(f, e, x_q4, y_q4, z);
+    project(f, (int32_t)e[0], (int32_t)e[1], (uint32_t)-e[2], x_q4, y_q4, z);
     *z = (*z + 32768u) >> 16 << 16;
 }
 
@@ -263,13 +297,13 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
 /* Inline here, where the vertex pass runs it for every vertex; measure.c calls the copy below. */
 PER_VERTEX void vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache *c)
 {
-    int64_t e[3];
+    int32_t e[3];
     eye_point(o, p, e);
     const uint8_t clip = outcode(f, e);
     if (clip == 0) {
         int32_t x, y;
         uint32_t z;
-        project(f, e, &x, &y, &z);
+        project(f, e[0], e[1], 0u - (uint32_t)e[2], &x, &y, &z);
         /* inside the cache band by the outcode; the clamp only guards its rounding */
         c->x = (int16_t)(x > INT16_MAX ? INT16_MAX : x < -INT16_MAX ? -INT16_MAX : x);
         c->y = (int16_t)(y > INT16_MAX ? INT16_MAX : y < -INT16_MAX ? -INT16_MAX : y);

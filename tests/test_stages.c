@@ -262,6 +262,149 @@ static void test_triangle_setup_rgb64(void **state)
 #endif
 
 /* Clipping in eye space: the near plane, then the guard band. */
+/* A model point to eye space: each coordinate is round(sum / 2^16) + move, halves away from
+ * zero, saturated to int32, with sum the row of the object's folded matrix times the point
+ * (vertex.c does the rounding and the move in one add). Written out here in 64-bit integers,
+ * for random matrices and points, and for sums that end in exactly a half of either sign. */
+static void test_eye_point(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    shade_mesh mesh;
+    memset(&mesh, 0, sizeof mesh);
+    const shade_vec3 one_pos = {0, 0, 0};
+    mesh.positions = &one_pos;
+    mesh.vertex_count = 1;
+    shade_object ob;
+    memset(&ob, 0, sizeof ob);
+    ob.mesh = &mesh;
+    s.camera.view = shade_transform_identity();
+    int halves = 0, saturated = 0;
+    for (int trial = 0; trial < 20000; trial++) {
+        const int directed = trial % 4 == 0;
+        ob.model = shade_transform_identity();
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++)
+                ob.model.rot.m[i][j] = directed ? (i == j) : rand_in(-(1 << 24), 1 << 24);
+        ob.model.move.x = rand_in(INT32_MIN, INT32_MAX);
+        ob.model.move.y = rand_in(-1000, 1000);
+        ob.model.move.z = rand_in(INT32_MIN / 2, INT32_MAX / 2);
+        objstate o;
+        memset(&o, 0, sizeof o);
+        shade__object_setup_one(&f, &ob, &o);
+        const int32_t scale = 1 << rand_in(0, 22); /* points of every size */
+        shade_vec3 p = {rand_in(INT32_MIN, INT32_MAX) / scale, rand_in(INT32_MIN, INT32_MAX) / scale,
+                        rand_in(INT32_MIN, INT32_MAX) / scale};
+        if (directed) /* an odd number of halves, of either sign */
+            p.x = (2 * rand_in(-30000, 30000) + 1) * 32768, p.y = -(2 * rand_in(0, 30000) + 1) * 32768;
+        int64_t e[3];
+        shade__eye_point(&o, p, e);
+        const int32_t pc[3] = {p.x, p.y, p.z};
+        for (int i = 0; i < 3; i++) {
+            int64_t sum = 0;
+            for (int j = 0; j < 3; j++)
+                sum += o.to_eye_q16[i][j] * pc[j];
+            int64_t q = sum / 65536, r = sum % 65536; /* toward zero, then the half away from it */
+            if (r >= 32768)
+                q++;
+            if (r <= -32768)
+                q--;
+            halves += r == 32768 || r == -32768;
+            int64_t want = q + o.to_eye_q16[i][3];
+            saturated += want > INT32_MAX || want < INT32_MIN;
+            want = want > INT32_MAX ? INT32_MAX : want < INT32_MIN ? INT32_MIN : want;
+            assert_int_equal(e[i], want);
+        }
+    }
+    print_message("eye points: 60000 coordinates, %d of them exact halves, %d saturated\n", halves, saturated);
+    assert_true(halves > 5000);
+    assert_true(saturated > 1000);
+}
+
+/* A monotone n-gon's rows take the first two edges of its list on trust (span.c): every row
+ * of one crosses exactly two of its edges, and the list, in the order of the edges' first rows
+ * with the finished ones dropped as the row drops them, starts with those two. Random polygons
+ * (near-convex, twisted quads, many flat edges, random), reaching past every side of the
+ * frame, are set up here, and each row of every one set-up calls monotone is checked against
+ * the crossings counted from its vertices: row r crosses edge a-b when r's centre 16 r + 8
+ * lies in [min y, max y) of the edge. */
+static void test_ngon_monotone_rows(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    _Alignas(8) static uint8_t mem[1 << 16];
+    f.pool = mem;
+    f.rec_stride = shade__rec_stride(SHADE_GOURAUD);
+    const uint32_t recs = 1 + SHADE_MAX_POLY_VERTS;
+    assert_true(f.rec_stride * recs <= sizeof mem);
+    int monotone = 0, other = 0, rows = 0;
+    for (int trial = 0; trial < 6000; trial++) {
+        const int kind = trial % 4;
+        const unsigned n = kind == 1 ? 4 : 4 + (unsigned)rand_in(0, 4);
+        pvert v[8];
+        const double cx = rand_in(-100, 420), cy = rand_in(-100, 340), rx = rand_in(2, 300), ry = rand_in(2, 300);
+        for (unsigned k = 0; k < n; k++) {
+            /* kind 1 goes round its four points in the order 0 2 1 3: a twisted quad */
+            const unsigned at = kind == 1 ? (k == 1 ? 2 : k == 2 ? 1 : k) : k;
+            const double t = 2 * M_PI * (at + 0.4 * rand_in(-1, 1)) / n;
+            v[k].x_q4 = (int32_t)lround(16 * (cx + rx * cos(t)));
+            v[k].y_q4 = (int32_t)lround(16 * (cy + ry * sin(t)));
+            if (kind == 2) /* three heights only: flat edges */
+                v[k].y_q4 = (int32_t)(16 * cy) + 16 * (int32_t)ry * rand_in(-1, 1);
+            if (kind == 3)
+                v[k].x_q4 = rand_in(-16 * 100, 16 * 420), v[k].y_q4 = rand_in(-16 * 100, 16 * 340);
+            v[k].z = (uint32_t)rand_in(DEPTH_MIN, DEPTH_MAX) << 16;
+            for (int a = 0; a < 3; a++)
+                v[k].a[a] = rand_in(0, INTENSITY_MAX);
+        }
+        int32_t ymin = v[0].y_q4, ymax = v[0].y_q4;
+        for (unsigned k = 1; k < n; k++)
+            ymin = v[k].y_q4 < ymin ? v[k].y_q4 : ymin, ymax = v[k].y_q4 > ymax ? v[k].y_q4 : ymax;
+        const int32_t row = first_row(ymin) < 0 ? 0 : first_row(ymin);
+        if (row > last_row(ymax) || row > f.h - 1)
+            continue;
+        shade__pool_init(&f, recs);
+        ngon_rec *g = rec_at(&f, f.free_rec);
+        f.free_rec = g->h.next;
+        shade__ngon_setup(&f, g, v, n, row);
+        if (!g->monotone) {
+            other++;
+            continue;
+        }
+        monotone++;
+        for (int32_t y = row; y <= g->h.y_last; y++, rows++) {
+            unsigned crossings = 0;
+            for (unsigned k = 0; k < n; k++) {
+                const int32_t ya = v[k].y_q4, yb = v[(k + 1) % n].y_q4, c = 16 * y + 8;
+                crossings += (ya < yb ? ya : yb) <= c && c < (ya < yb ? yb : ya);
+            }
+            assert_int_equal(crossings, 2);
+            assert_int_not_equal(g->edges, NIL);
+            const nedge_rec *a = rec_at(&f, g->edges);
+            assert_int_not_equal(a->h.next, NIL);
+            const nedge_rec *b = rec_at(&f, a->h.next);
+            assert_true(a->y_first <= y && y <= a->h.y_last);
+            assert_true(b->y_first <= y && y <= b->h.y_last);
+            uint16_t *link = &g->edges; /* the finished ones out, among the first two */
+            for (unsigned k = 0; k < 2 && *link != NIL; k++) {
+                nedge_rec *e = rec_at(&f, *link);
+                if (e->h.y_last == y)
+                    *link = e->h.next;
+                else
+                    link = &e->h.next;
+            }
+        }
+        assert_int_equal(g->edges, NIL); /* every edge left by the last row */
+    }
+    print_message("n-gon rows: %d monotone n-gons (%d rows), %d others\n", monotone, rows, other);
+    assert_true(monotone > 2000);
+    assert_true(other > 500);
+}
+
 static void test_clipper(void **state)
 {
     (void)state;
@@ -510,6 +653,8 @@ int main(void)
 #endif
         cmocka_unit_test(test_pdda_by_step),
         cmocka_unit_test(test_clipper),
+        cmocka_unit_test(test_eye_point),
+        cmocka_unit_test(test_ngon_monotone_rows),
         cmocka_unit_test(test_pow_zero),
     };
     return cmocka_run_group_tests_name("stages", tests, NULL, NULL);
