@@ -20,7 +20,7 @@ static uint64_t rng_state = 0x9E3779B97F4A7C15u;
 
 static int32_t rand_in(int32_t lo, int32_t hi)
 {
-    return lo + (int32_t)(tu_rand64(&rng_state) % (uint64_t)((int64_t)hi - lo + 1));
+    return (int32_t)(lo + (int64_t)(tu_rand64(&rng_state) % (uint64_t)((int64_t)hi - lo + 1))); /* in [lo, hi] */
 }
 
 static int64_t floor_div(int64_t n, int64_t d) /* d > 0 */
