@@ -174,6 +174,9 @@ PER_VERTEX uint8_t outcode(const frame *f, const int32_t e[3])
                      (int64_t)(recip_umul(d, (uint32_t)f->guard_ky_q16) >> 16));
 }
 
+/* The cache's int16 clamp stands for this one too (vertex_place). */
+_Static_assert(SCREEN_Q4_MAX > INT16_MAX, "screen clamp inside the cache's");
+
 static int32_t clamp_screen(int64_t v)
 {
     return v > SCREEN_Q4_MAX ? SCREEN_Q4_MAX : v < -SCREEN_Q4_MAX ? -SCREEN_Q4_MAX : (int32_t)v;
@@ -181,8 +184,9 @@ static int32_t clamp_screen(int64_t v)
 
 /* Perspective projection of an eye point (ex, ey, -depth) in front of the near plane and
  * inside the guard band, as offsets from the frame's centre: x = (x / -z) (W/2) / tan_x,
- * y = -(y / -z) (H/2) / tan_y in q28_4 rounded to nearest, and z = near / -z as q16_16 of z16. */
-PER_VERTEX void project(const frame *f, int32_t ex, int32_t ey, uint32_t depth, int32_t *x_q4, int32_t *y_q4,
+ * y = -(y / -z) (H/2) / tan_y in q28_4 rounded to nearest (not yet clamped), and z = near / -z
+ * as q16_16 of z16. */
+PER_VERTEX void project(const frame *f, int32_t ex, int32_t ey, uint32_t depth, int64_t *x_q4, int64_t *y_q4,
                         uint32_t *z)
 {
     const shade_camera *c = &f->s->camera;
@@ -191,8 +195,8 @@ PER_VERTEX void project(const frame *f, int32_t ex, int32_t ey, uint32_t depth, 
      * depth's taken here once, tan's once a frame. */
     const shade_recip rd = recip_of32(depth); /* depth in [near, 2^31] */
     /* depth in [2^4, 2^31] and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
-    *x_q4 = clamp_screen(recip_div(PROJ_NUM(f->proj_x, ex), recip_mul(rd, f->r_tan_x)));
-    *y_q4 = clamp_screen(-recip_div(PROJ_NUM(f->proj_y, ey), recip_mul(rd, f->r_tan_y)));
+    *x_q4 = recip_div(PROJ_NUM(f->proj_x, ex), recip_mul(rd, f->r_tan_x));
+    *y_q4 = -recip_div(PROJ_NUM(f->proj_y, ey), recip_mul(rd, f->r_tan_y));
     /* near (in [2^4, 2^24]) 2^32 / depth from one 32-bit product: rd's scale less 32 lies in
      * [4, 31], as recip_div_shl needs, and depth >= near keeps the quotient <= 2^32 */
     const int64_t d = recip_div_shl(c->near, 32, rd);
@@ -204,7 +208,9 @@ PER_VERTEX void project(const frame *f, int32_t ex, int32_t ey, uint32_t depth, 
  * every polygon vertex's depth is a whole step of 2^16 (set-up's short products rely on it). */
 void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *y_q4, uint32_t *z)
 {
-    project(f, (int32_t)e[0], (int32_t)e[1], (uint32_t)-e[2], x_q4, y_q4, z);
+    int64_t x, y;
+    project(f, (int32_t)e[0], (int32_t)e[1], (uint32_t)-e[2], &x, &y, z);
+    *x_q4 = clamp_screen(x), *y_q4 = clamp_screen(y);
     *z = (*z + 32768u) >> 16 << 16;
 }
 
@@ -301,10 +307,11 @@ PER_VERTEX void vertex_place(const frame *f, const objstate *o, shade_vec3 p, vc
     eye_point(o, p, e);
     const uint8_t clip = outcode(f, e);
     if (clip == 0) {
-        int32_t x, y;
+        int64_t x, y;
         uint32_t z;
         project(f, e[0], e[1], 0u - (uint32_t)e[2], &x, &y, &z);
-        /* inside the cache band by the outcode; the clamp only guards its rounding */
+        /* inside the cache band by the outcode; the clamp only guards its rounding (and
+         * stands for clamp_screen's too, whose bounds lie outside it) */
         c->x = (int16_t)(x > INT16_MAX ? INT16_MAX : x < -INT16_MAX ? -INT16_MAX : x);
         c->y = (int16_t)(y > INT16_MAX ? INT16_MAX : y < -INT16_MAX ? -INT16_MAX : y);
         c->z = (uint16_t)((z + 32768u) >> 16);
