@@ -31,7 +31,9 @@ static inline int32_t sat32_words(int64_t v)
 /* round_shift(sum, 16) + move as one add and one shift: (sum + move 2^16 + 2^15 - (sum < 0))
  * >> 16 floors to the same value exactly (move 2^16 is a whole multiple of 2^16, and the
  * halves-away-from-zero rounding of a negative sum is the floor of sum + 2^15 - 1). The sums
- * stay under 2^58 (fold_transform), the bias under 2^48. */
+ * stay under 2^58 (fold_transform), the bias under 2^48. The sign's -1 or 0 is the sum shifted
+ * by 63 (an arithmetic shift, fixed.h): written - (sum < 0), GCC compared and subtracted (the
+ * host's sphere +0.15 %). */
 static inline int32_t eye_round(int64_t sum, int64_t bias)
 {
     return sat32_words(shade_asr64(sum + bias + shade_asr64(sum, 63), 16));
