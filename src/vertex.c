@@ -6,16 +6,12 @@
 
 /* The vertex pass's per-vertex helpers, forced inline into it: GCC's inliner left them out
  * of line on a Cortex-M, where they cost a call a vertex (M3 sphere 50.4 -> 50.2), and on
- * the host once outcode took 32-bit eye points (forced: sphere flat -3 %, bunny -0.7 %). */
+ * the host once outcode took 32-bit eye points (the sphere's flat frame took 3 % more). */
 #define PER_VERTEX static inline __attribute__((always_inline))
 
-/* Model point to eye space: e = (scale R) p + t with the scale folded into one q16_16 matrix
- * per frame. fold_transform() keeps its elements within +-256 (a rotation times the largest
- * scale), so each sum of products stays under 2^58; a quantised mesh's, up to 2^33 in q16,
- * take points below 2^15. */
 /* v as int32, saturated. On a Cortex-M one compare of its high word with its low word's
- * sign, where the general form compares both words twice; a host's compare-and-move form
- * measured better there (sphere flat -0.25 %). */
+ * sign, where the general form compares both words twice; a host keeps the general form,
+ * whose compare-and-move there took the sphere's flat frame 0.25 % fewer instructions. */
 static inline int32_t sat32_words(int64_t v)
 {
 #if defined(__arm__)
@@ -39,7 +35,11 @@ static inline int32_t eye_round(int64_t sum, int64_t bias)
     return sat32_words(shade_asr64(sum + bias + shade_asr64(sum, 63), 16));
 }
 
-/* Inline here, where the vertex pass takes it for every vertex; shade__eye_point for the rest. */
+/* Model point to eye space: e = (scale R) p + t with the scale folded into one q16_16 matrix
+ * per frame. fold_transform() keeps its elements within +-256 (a rotation times the largest
+ * scale), so each sum of products stays under 2^58; a quantised mesh's, up to 2^33 in q16,
+ * take points below 2^15. Inline here, where the vertex pass takes it for every vertex;
+ * shade__eye_point for the rest. */
 static inline void eye_point(const objstate *o, shade_vec3 p, int32_t e[3])
 {
 #if defined(__arm__)
