@@ -708,9 +708,8 @@ static inline int tri_box_of(const frame *f, int32_t x0, int32_t y0, int32_t x1,
 
 /* The rows a drawn triangle covers, and whether it draws anything (its one record): what
  * shade__poly_rows gives for a triangle, on scalars, so that the polygon pass can take it
- * straight from the vertex cache. */
-/* (Forced inline: GCC left it out of line in the polygon pass, a call a front face; inline,
- * the teapot's frame took 0.7 % fewer instructions.) */
+ * straight from the vertex cache. Forced inline: GCC left it out of line in the polygon pass,
+ * a call a front face; inline, the teapot's frame took 0.7 % fewer instructions. */
 static inline __attribute__((always_inline)) int32_t tri_rows(const frame *f, int32_t x0, int32_t y0, int32_t x1,
                                                               int32_t y1, int32_t x2, int32_t y2, int32_t *top_out,
                                                               int32_t *bottom_out)
