@@ -50,15 +50,14 @@ LEFT_OF_INLINE int left_of(const tri_rec *a, const tri_rec *b)
 #define SORT_STEPS 24
 #define SORT_MIN_ROWS 8
 
-/* A convex n-gon's left crossing on this row (q28_4, its first two edges': setup.c) into *x,
- * for the n-gon list's order; 0 for one that is not convex. */
+/* A convex n-gon's left crossing on this row (q28_4, its first two edges', which a monotone
+ * n-gon always has: setup.c, span.c) into *x, for the n-gon list's order; 0 for one that is
+ * not convex. */
 static int ngon_left(const frame *f, const ngon_rec *g, int32_t *x)
 {
-    if (!g->monotone || g->edges == NIL)
+    if (!g->monotone)
         return 0;
     const nedge_rec *a = rec_at(f, g->edges);
-    if (a->h.next == NIL)
-        return 0;
     const nedge_rec *b = rec_at(f, a->h.next);
     *x = a->x.xq < b->x.xq ? a->x.xq : b->x.xq;
     return 1;

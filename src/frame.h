@@ -836,14 +836,18 @@ static inline void pdda_first_by_step(pdda *d, int32_t qa, int32_t ra, int32_t d
     d->e = e;
 }
 
-static inline void pdda_step(pdda *d)
+/* One step down a row; 1 when the remainder carried (the pixel moved one more than the floor
+ * step), for a left edge's values to move with it. */
+static inline int pdda_step(pdda *d)
 {
     d->p += d->step;
     d->e += d->estep;
     if (d->e >= d->den) {
         d->e -= d->den;
         d->p++;
+        return 1;
     }
+    return 0;
 }
 
 /* The first pixel whose centre is at or right of the crossing: ceil((x - 8) / 16). A left

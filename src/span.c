@@ -544,11 +544,7 @@ ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, in
             const uint32_t in = (uint32_t)-first;
             fill_rgb64(f, acc, 0, x1, v[0] + gx[0] * in, gx[0], c + dc * in, dc);
         }
-        l->p += l->step;
-        l->e += l->estep;
-        if (l->e >= l->den) {
-            l->e -= l->den;
-            l->p++;
+        if (pdda_step(l)) {
             v[0] += inc[0] + gx[0];
             rgb64_put(v + 1, c + rgb64_get(inc + 1) + dc);
         } else {
@@ -567,11 +563,7 @@ ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, in
             fill(f, acc, lc, &t->h, 0, x1, c, mode, fmt, bpp);
         }
         /* down a row: the left edge moves by its floor step, or one pixel more, the values with it */
-        l->p += l->step;
-        l->e += l->estep;
-        if (l->e >= l->den) {
-            l->e -= l->den;
-            l->p++;
+        if (pdda_step(l)) {
             UNROLL for (unsigned k = 0; k < nv; k++)
                 v[k] += inc[k] + gx[k];
         } else {
@@ -579,7 +571,7 @@ ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, in
                 v[k] += inc[k];
         }
     }
-    pdda_step(&t->right);
+    (void)pdda_step(&t->right);
     if (y != t->y_event)
         return 0;
     if (y == t->h.y_last)

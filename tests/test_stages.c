@@ -58,7 +58,7 @@ static void test_dda_exact(void **state)
             assert_true(pd.den == 16u * (uint32_t)dy && pd.e < pd.den);
             assert_true((int64_t)pd.p * pd.den + pd.e == num - 8 * (int64_t)dy + 16 * (int64_t)dy - 1);
             dda_step(&d);
-            pdda_step(&pd);
+            (void)pdda_step(&pd);
         }
     }
     print_message("dda, pdda: %ld rows, every crossing and first pixel exact\n", rows_checked);
