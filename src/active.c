@@ -40,15 +40,9 @@ LEFT_OF_INLINE int left_of(const tri_rec *a, const tri_rec *b)
     return recip_smul(sl, (int32_t)r->den) < recip_smul(sr, (int32_t)l->den); /* den < 2^20 */
 }
 
-/* The search's limits. A triangle of fewer rows than SORT_MIN_ROWS goes to the front unsorted:
- * its spans are short, and the search (64-bit products on a Cortex-M0) costs more than its
- * untested spans save. 16 rows measured better than 8 while the n-gons came first in the one
- * list (their spans made the triangles' depth-tested anyway); since the n-gons have their own
- * list, 8 is better: under QEMU -icount shift=0 the sphere's Gouraud frame on M3
- * code 49.9 -> 49.5 instructions a covered pixel, on M0 code 96.1 -> 95.1, the microbit's
- * 163.4 -> 162.1 (the an385's 111.5 -> 111.6), and callgrind's x86 sphere -0.5 %. */
+/* The n-gons' search gives up after SORT_STEPS records: a long list would cost more to search
+ * than its spans save. (The triangles need no limit: theirs is a merge, shade__merge_row.) */
 #define SORT_STEPS 24
-#define SORT_MIN_ROWS 8
 
 /* A convex n-gon's left crossing on this row (q28_4, its first two edges', which a monotone
  * n-gon always has: setup.c, span.c) into *x, for the n-gon list's order; 0 for one that is
@@ -61,6 +55,26 @@ static int ngon_left(const frame *f, const ngon_rec *g, int32_t *x)
     const nedge_rec *b = rec_at(f, a->h.next);
     *x = a->x.xq < b->x.xq ? a->x.xq : b->x.xq;
     return 1;
+}
+
+/* Triangle record i (at h) into this row's new ones, in order (left_of): inline in activate. */
+static inline __attribute__((always_inline)) void queue_tri(frame *f, rec_head *h, uint16_t i)
+{
+    uint16_t *link = &f->head_new;
+    if (f->last_insert != NIL) {
+        rec_head *last = rec_at(f, f->last_insert);
+        if (!left_of((const tri_rec *)h, (const tri_rec *)last))
+            link = &last->next;
+    }
+    while (*link != NIL) {
+        rec_head *o = rec_at(f, *link);
+        if (left_of((const tri_rec *)h, (const tri_rec *)o))
+            break;
+        link = &o->next;
+    }
+    h->next = *link;
+    *link = i;
+    f->last_insert = i;
 }
 
 /* One body per mode (a constant where it is inlined): the vertices' attributes and the flat
@@ -143,45 +157,43 @@ static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g,
      * mesh, which abut, come left to right and each lands beyond what the row has drawn: such a
      * span needs no depth test (span.c). The order is kept only where the list stays sorted on
      * its own, which it does while triangles do not cross; any order draws the same pixels.
-     * Neighbours on screen often join on the same row, so the search starts from the row's
-     * last insertion when that lies to the left, and gives up after SORT_STEPS records
-     * (a big mesh's long list would cost more to search than its small spans save). A row's
-     * triangles come in the mesh's order, which runs right to left as often as left to right
-     * (a sphere's rings, seen from one side or the other): one that lies between the last
-     * insertion and the record before it goes there at once. */
-    uint16_t prev = NIL, k = f->head_rec;
-    if (h->y_last - row < SORT_MIN_ROWS) { /* a few rows: the search costs more than they gain */
+     * A row's new triangles are sorted among themselves here, and merged into the list in one
+     * pass once the row's activations are done (shade__merge_row): each insertion's search
+     * then costs the few triangles joining on the row, not the list's length. The search
+     * starts from the row's last insertion when that lies to the left: a row's triangles come
+     * in the mesh's order, which runs right to left as often as left to right (a sphere's
+     * rings, seen from one side or the other), and either way each goes in at once. Phong's
+     * spans are all depth-tested (span.c): its triangles go in unsorted. */
+    if (mode == SHADE_PHONG) {
         h->next = f->head_rec;
         f->head_rec = i;
         return;
     }
-    int found = 0;
-    if (f->last_insert != NIL) { /* the list holds triangles only */
-        const rec_head *last = rec_at(f, f->last_insert);
-        const rec_head *before = f->last_prev == NIL ? NULL : rec_at(f, f->last_prev);
-        if (!left_of((const tri_rec *)h, (const tri_rec *)last)) {
-            prev = f->last_insert, k = last->next;
-        } else if ((before ? before->next : f->head_rec) == f->last_insert &&
-                   (!before || !left_of((const tri_rec *)h, (const tri_rec *)before))) {
-            prev = f->last_prev, found = 1; /* just left of the last insertion */
+    queue_tri(f, h, i);
+}
+
+void shade__queue_tri(frame *f, uint16_t i) { queue_tri(f, rec_at(f, i), i); }
+
+/* This row's new triangles (sorted, from shade__queue_tri) into the triangles' list, in one
+ * pass that ends with the last of them. */
+void shade__merge_row(frame *f)
+{
+    uint16_t n = f->head_new, *link = &f->head_rec;
+    f->head_new = NIL;
+    f->last_insert = NIL;
+    while (n != NIL) {
+        tri_rec *t = rec_at(f, n);
+        while (*link != NIL) {
+            tri_rec *o = rec_at(f, *link);
+            if (left_of(t, o))
+                break;
+            link = &o->h.next;
         }
-    }
-    for (unsigned steps = 0; !found && k != NIL && steps < SORT_STEPS; steps++) {
-        const rec_head *o = rec_at(f, k);
-        if (left_of((const tri_rec *)h, (const tri_rec *)o))
-            break;
-        prev = k;
-        k = o->next;
-    }
-    f->last_insert = i;
-    f->last_prev = prev;
-    if (prev == NIL) {
-        h->next = f->head_rec;
-        f->head_rec = i;
-    } else {
-        rec_head *before = rec_at(f, prev);
-        h->next = before->next;
-        before->next = i;
+        const uint16_t after = t->h.next;
+        t->h.next = *link;
+        *link = n;
+        link = &t->h.next;
+        n = after;
     }
 }
 
@@ -220,4 +232,6 @@ void shade__pool_init(frame *f, uint32_t count)
     f->head_rec = NIL;
     f->head_tiny = NIL;
     f->head_ngon = NIL;
+    f->head_new = NIL;
+    f->last_insert = NIL;
 }

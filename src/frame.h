@@ -312,8 +312,8 @@ typedef struct frame {
     uint16_t head_rec;     /* the triangles, drawn first on each row */
     uint16_t head_tiny;    /* the tiny triangles, drawn next (span.c) */
     uint16_t head_ngon;    /* the n-gons, after them: see shade__activate */
-    uint16_t last_insert;  /* the triangle this row's activations put in last, or NIL */
-    uint16_t last_prev;    /* the record it went in after then (NIL: the head) */
+    uint16_t head_new;     /* the triangles joining on this row, sorted, until merged */
+    uint16_t last_insert;  /* the one of them put in last, or NIL */
     uint16_t last_ngon;    /* and the convex n-gon, or NIL */
     shade_stats st;
 } frame;
@@ -801,6 +801,8 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
 /* active.c */
 void shade__pool_init(frame *f, uint32_t count);
 void shade__activate(frame *f, uint32_t g, int32_t row);
+void shade__queue_tri(frame *f, uint16_t i);
+void shade__merge_row(frame *f);
 void shade__retire_rec(frame *f, uint16_t *head, uint16_t prev, uint16_t i);
 
 /* span.c */

@@ -274,9 +274,11 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
         return SHADE_ERR_SINK;
     clear_row(&f, pattern, 0, f.w);
     for (int32_t y = 0; y < f.h; y++) {
-        f.last_insert = f.last_prev = f.last_ngon = NIL;
+        f.last_ngon = NIL;
         for (uint32_t j = f.bucket_start[y]; j < f.bucket_start[y + 1]; j++)
             shade__activate(&f, shade__list_get(&f, j), y);
+        if (f.head_new != NIL)
+            shade__merge_row(&f);
         shade__draw_row(&f, y);
         if (sink->write_row(sink->user, (uint16_t)y, f.row, f.w))
             return SHADE_ERR_SINK;

@@ -405,6 +405,139 @@ static void test_ngon_monotone_rows(void **state)
     assert_true(other > 500);
 }
 
+/* The exact left crossing of triangle v on row y's centre as n / d (d > 0), and that edge's
+ * slope as sn / d (q4 x per q4 y), written out from the vertices: of the edges that cross the
+ * centre (top at or above it, bottom below), the one further left, or where they meet there,
+ * the one going left faster below. */
+typedef struct { int64_t n, d, sn; } left_cross;
+
+static left_cross left_crossing(const pvert v[3], int32_t y)
+{
+    const int64_t yc = 16 * (int64_t)y + 8;
+    left_cross best = {0, 0, 0};
+    for (int k = 0; k < 3; k++) {
+        const pvert *a = &v[k], *b = &v[(k + 1) % 3];
+        const pvert *top = a->y_q4 < b->y_q4 ? a : b, *bot = a->y_q4 < b->y_q4 ? b : a;
+        if (!(top->y_q4 <= yc && yc < bot->y_q4))
+            continue;
+        const int64_t d = bot->y_q4 - top->y_q4, dx = bot->x_q4 - top->x_q4;
+        const left_cross c = {top->x_q4 * d + dx * (yc - top->y_q4), d, dx};
+        if (best.d == 0 || c.n * best.d < best.n * c.d || (c.n * best.d == best.n * c.d && c.sn * best.d < best.sn * c.d))
+            best = c;
+    }
+    return best;
+}
+
+/* Whether crossing a lies strictly left of b: by x, then by slope. */
+static int cross_less(left_cross a, left_cross b)
+{
+    if (a.n * b.d != b.n * a.d)
+        return a.n * b.d < b.n * a.d;
+    return a.sn * b.d < b.sn * a.d;
+}
+
+/* A row's new triangles (shade__queue_tri, in random order) merged into the list of those
+ * already there (shade__merge_row) leave one list in the order of the triangles' left
+ * crossings on the row, every triangle in it once: what lets a closed mesh's spans skip the
+ * depth test (active.c). Crossings come close together and often meet (fans around shared
+ * vertices, some of them on the row's centre), so that the exact comparison and its slope
+ * tie-break decide. The order is checked against the crossings written out above. */
+static void test_row_merge(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    _Alignas(8) static uint8_t mem[1 << 16];
+    enum { MAXT = 48 };
+    f.pool = mem;
+    f.rec_stride = shade__rec_stride(SHADE_GOURAUD);
+    assert_true(f.rec_stride * MAXT <= sizeof mem);
+    const int32_t row = 60, yc = 16 * row + 8;
+    long pairs = 0, ties = 0, merged = 0;
+    for (int trial = 0; trial < 2000; trial++) {
+        pvert v[MAXT][3];
+        left_cross lc[MAXT];
+        int32_t shared[6][2]; /* fan centres: at the row's centre, or just above it */
+        for (int k = 0; k < 6; k++)
+            shared[k][0] = rand_in(16 * 100, 16 * 140), shared[k][1] = k < 3 ? yc : rand_in(yc - 15, yc);
+        const int old = rand_in(0, MAXT / 2), count = old + rand_in(1, MAXT / 2);
+        shade__pool_init(&f, MAXT);
+        for (int t = 0; t < count; t++) {
+            pvert *w = v[t];
+            do {
+                /* the first vertex on the row's first line (a new triangle) or above it (one
+                 * already in the list), the others below the centre */
+                if (t >= old && rand_in(0, 1)) {
+                    const int k = rand_in(0, 5);
+                    w[0].x_q4 = shared[k][0], w[0].y_q4 = shared[k][1];
+                } else {
+                    w[0].x_q4 = rand_in(16 * 100, 16 * 140);
+                    w[0].y_q4 = t >= old ? rand_in(yc - 15, yc) : rand_in(yc - 16 * 30, yc);
+                }
+                for (int k = 1; k < 3; k++) {
+                    w[k].x_q4 = w[0].x_q4 + rand_in(-16 * 30, 16 * 30);
+                    w[k].y_q4 = yc + rand_in(1, 16 * 30);
+                }
+                if (rand_in(0, 3) == 0) /* a middle vertex above the row: its lower edge crosses */
+                    w[1].y_q4 = rand_in(w[0].y_q4, yc);
+            } while ((int64_t)(w[1].x_q4 - w[0].x_q4) * (w[2].y_q4 - w[0].y_q4) -
+                         (int64_t)(w[2].x_q4 - w[0].x_q4) * (w[1].y_q4 - w[0].y_q4) == 0);
+            for (int k = 0; k < 3; k++) {
+                w[k].z = (uint32_t)rand_in(DEPTH_MIN, DEPTH_MAX) << 16;
+                for (int a = 0; a < 3; a++)
+                    w[k].a[a] = rand_in(0, INTENSITY_MAX);
+            }
+            lc[t] = left_crossing(w, row);
+            assert_true(lc[t].d > 0);
+            tri_rec *r = rec_at(&f, (uint16_t)t);
+            shade__tri_setup(&f, r, w, row);
+            r->h.kind = REC_TRI;
+        }
+        /* the list already there, in order; then the new ones queued in random order */
+        uint16_t order[MAXT];
+        for (int t = 0; t < old; t++) {
+            int k = t;
+            while (k > 0 && cross_less(lc[t], lc[order[k - 1]]))
+                order[k] = order[k - 1], k--;
+            order[k] = (uint16_t)t;
+        }
+        f.free_rec = NIL, f.head_rec = NIL, f.head_new = NIL, f.last_insert = NIL;
+        for (int k = old - 1; k >= 0; k--) {
+            rec_head *h = rec_at(&f, order[k]);
+            h->next = f.head_rec;
+            f.head_rec = order[k];
+        }
+        for (int t = old; t < count; t++) /* a random permutation of the new ones */
+            order[t] = (uint16_t)t;
+        for (int t = count - 1; t > old; t--) {
+            const int k = rand_in(old, t);
+            const uint16_t x = order[t];
+            order[t] = order[k], order[k] = x;
+        }
+        for (int t = old; t < count; t++)
+            shade__queue_tri(&f, order[t]);
+        shade__merge_row(&f);
+        assert_int_equal(f.head_new, NIL);
+        int seen[MAXT] = {0}, n = 0;
+        uint16_t prev = NIL;
+        for (uint16_t i = f.head_rec; i != NIL; i = ((rec_head *)rec_at(&f, i))->next) {
+            assert_true(i < count && !seen[i] && n < count);
+            seen[i] = 1, n++;
+            if (prev != NIL) {
+                assert_false(cross_less(lc[i], lc[prev])); /* never one left of the one before */
+                pairs++;
+                ties += lc[i].n * lc[prev].d == lc[prev].n * lc[i].d;
+            }
+            prev = i;
+        }
+        assert_int_equal(n, count);
+        merged += count - old;
+    }
+    print_message("row merge: %ld triangles merged, %ld neighbours in order (%ld meeting on the row)\n", merged, pairs, ties);
+    assert_true(ties > 1000);
+}
+
 static void test_clipper(void **state)
 {
     (void)state;
@@ -655,6 +788,7 @@ int main(void)
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_eye_point),
         cmocka_unit_test(test_ngon_monotone_rows),
+        cmocka_unit_test(test_row_merge),
         cmocka_unit_test(test_pow_zero),
     };
     return cmocka_run_group_tests_name("stages", tests, NULL, NULL);
