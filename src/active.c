@@ -57,7 +57,11 @@ static int ngon_left(const frame *f, const ngon_rec *g, int32_t *x)
     return 1;
 }
 
-/* Triangle record i (at h) into this row's new ones, in order (left_of): inline in activate. */
+/* Triangle record i (at h) into this row's new ones, in order (left_of): inline in activate,
+ * and h passed in rather than found again from i, which after the record's stores GCC would
+ * do by reloading the pool's address and stride (the teapot +0.4 %). A Shell sort of the
+ * row's new ones in an array instead measured worse everywhere, the bunny at 1024x768 too,
+ * whose rows take a hundred new triangles in no useful order. */
 static inline __attribute__((always_inline)) void queue_tri(frame *f, rec_head *h, uint16_t i)
 {
     uint16_t *link = &f->head_new;
