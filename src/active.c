@@ -210,21 +210,17 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
     }
 }
 
-/* Takes record i (and an n-gon's edges) out of the list at *head; prev is the record before
- * it, or NIL. */
-void shade__retire_rec(frame *f, uint16_t *head, uint16_t prev, uint16_t i)
+/* Takes n-gon i, whose number *link holds, out of its list, and it and its edges back to the
+ * pool. (A triangle's or a tiny one's record leaves where the rows walk them, span.c.) */
+void shade__retire_ngon(frame *f, uint16_t *link, uint16_t i)
 {
-    rec_head *h = rec_at(f, i);
-    if (prev == NIL)
-        *head = h->next;
-    else
-        ((rec_head *)rec_at(f, prev))->next = h->next;
-    if (h->kind == REC_NGON)
-        for (uint16_t e = ((ngon_rec *)h)->edges; e != NIL;) {
-            const uint16_t next = ((rec_head *)rec_at(f, e))->next;
-            give_rec(f, e);
-            e = next;
-        }
+    ngon_rec *g = rec_at(f, i);
+    *link = g->h.next;
+    for (uint16_t e = g->edges; e != NIL;) {
+        const uint16_t next = ((rec_head *)rec_at(f, e))->next;
+        give_rec(f, e);
+        e = next;
+    }
     give_rec(f, i);
 }
 

@@ -803,7 +803,7 @@ void shade__pool_init(frame *f, uint32_t count);
 void shade__activate(frame *f, uint32_t g, int32_t row);
 void shade__queue_tri(frame *f, uint16_t i);
 void shade__merge_row(frame *f);
-void shade__retire_rec(frame *f, uint16_t *head, uint16_t prev, uint16_t i);
+void shade__retire_ngon(frame *f, uint16_t *link, uint16_t i);
 
 /* span.c */
 void shade__draw_row(frame *f, int32_t row);

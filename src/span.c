@@ -828,19 +828,17 @@ NOINLINE void ngon_general_phong(frame *f, rowacc *acc, ngon_rec *g, int32_t y) 
  * and its retirement after its last. */
 ALWAYS_INLINE void ngon_list(frame *f, rowacc *acc, int32_t y, unsigned na, shade_shading mode)
 {
-    uint16_t prev = NIL;
-    for (uint16_t i = f->head_ngon; i != NIL;) {
+    uint16_t *link = &f->head_ngon; /* as the triangles' (walk) */
+    for (uint16_t i = *link; i != NIL; i = *link) {
         ngon_rec *g = rec_in(f->pool, mode, i);
-        const uint16_t next = g->h.next;
         if (g->monotone)
             ngon_row_monotone(f, acc, g, y, na, mode);
         else
             (mode == SHADE_FLAT ? ngon_general_flat : mode == SHADE_GOURAUD ? ngon_general_gouraud : ngon_general_phong)(f, acc, g, y);
         if (g->h.y_last == y)
-            shade__retire_rec(f, &f->head_ngon, prev, i);
+            shade__retire_ngon(f, link, i);
         else
-            prev = i;
-        i = next;
+            link = &g->h.next;
     }
 }
 
@@ -854,16 +852,17 @@ NOINLINE void ngon_list_phong(frame *f, rowacc *acc, int32_t y) { ngon_list(f, a
  * per pixel size. */
 ALWAYS_INLINE void tiny_list_bpp(frame *f, rowacc *acc, int32_t y, unsigned bpp)
 {
-    uint16_t prev = NIL;
-    for (uint16_t i = f->head_tiny; i != NIL;) {
+    uint16_t *link = &f->head_tiny; /* as the triangles' (walk) */
+    for (uint16_t i = *link; i != NIL; i = *link) {
         tiny_rec *t = rec_at(f, i);
-        const uint16_t next = t->h.next;
         tiny_row(acc, f->row, f->zrow, t, y, bpp);
-        if (t->h.y_last == y)
-            shade__retire_rec(f, &f->head_tiny, prev, i);
-        else
-            prev = i;
-        i = next;
+        if (t->h.y_last == y) {
+            *link = t->h.next;
+            t->h.next = f->free_rec;
+            f->free_rec = i;
+        } else {
+            link = &t->h.next;
+        }
     }
 }
 
@@ -884,21 +883,23 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
     uint8_t *const pool = f->pool; /* the records lie a constant apart (work.c sets f->rec_stride so) */
     light_cache lc;
     lc.object = -1;
-    uint16_t prev = NIL;
-    for (uint16_t i = f->head_rec; i != NIL;) { /* the triangles, the tiny ones, then the n-gons:
-                                                  three lists (active.c) */
+    /* the triangles, the tiny ones, then the n-gons: three lists (active.c); link is the
+     * place that holds the next record's number, so that a finished one leaves by one store */
+    uint16_t *link = &f->head_rec;
+    for (uint16_t i = *link; i != NIL; i = *link) {
         tri_rec *t = rec_in(pool, mode, i);
-        const uint16_t next = t->h.next;
         int done; /* its last row: retire it */
         if (TRI_RGB64 && mode == SHADE_GOURAUD && fmt == SHADE_RGB565 && !t->h.clamp)
             done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 1);
         else
             done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 0);
-        if (done)
-            shade__retire_rec(f, &f->head_rec, prev, i);
-        else
-            prev = i;
-        i = next;
+        if (done) { /* out of the list, back to the pool */
+            *link = t->h.next;
+            t->h.next = f->free_rec;
+            f->free_rec = i;
+        } else {
+            link = &t->h.next;
+        }
     }
     if (f->head_tiny != NIL) /* depth-tested anyway: after the triangles, whose spans they
                                 would push into the tested loops */
