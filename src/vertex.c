@@ -39,13 +39,15 @@ static inline int32_t eye_round(int64_t sum, int64_t bias)
  * per frame. fold_transform() keeps its elements within +-256 (a rotation times the largest
  * scale), so each sum of products stays under 2^58; a quantised mesh's, up to 2^33 in q16,
  * take points below 2^15. Inline here, where the vertex pass takes it for every vertex;
- * shade__eye_point for the rest. */
+ * shade__eye_point for the rest. The rows unrolled: GCC kept them a loop that stored e and
+ * read it back (callgrind: the teapot's Gouraud frame -1.5 %, the sphere's -0.7 %; QEMU: the
+ * micro:bit 151.7 -> 150.3 instructions a covered pixel, the an385 97.5 -> 97.2). */
 static inline void eye_point(const objstate *o, shade_vec3 p, int32_t e[3])
 {
 #if defined(__arm__)
     if (o->eye32) { /* the same products from 32-bit elements: a Cortex-M's cheaper multiply (a
                        host's 64-bit one costs the same, and the branch would only add) */
-        for (int i = 0; i < 3; i++) {
+        _Pragma("GCC unroll 3") for (int i = 0; i < 3; i++) {
             const int32_t *m = o->to_eye32[i];
             e[i] = eye_round(recip_smul_wide(m[0], p.x) + recip_smul_wide(m[1], p.y) + recip_smul_wide(m[2], p.z),
                              o->eye_bias[i]);
@@ -53,7 +55,7 @@ static inline void eye_point(const objstate *o, shade_vec3 p, int32_t e[3])
         return;
     }
 #endif
-    for (int i = 0; i < 3; i++) {
+    _Pragma("GCC unroll 3") for (int i = 0; i < 3; i++) {
         const int64_t *m = o->to_eye_q16[i];
         e[i] = eye_round(recip_smul64(m[0], p.x) + recip_smul64(m[1], p.y) + recip_smul64(m[2], p.z), o->eye_bias[i]);
     }
