@@ -538,7 +538,8 @@ static inline __attribute__((always_inline)) int shade__load_triangle(frame *f, 
     if (c[0]->x == VC_CLIPPED || c[1]->x == VC_CLIPPED || c[2]->x == VC_CLIPPED)
         return 0;
     const int32_t cx = 8 * f->w, cy = 8 * f->h;
-    for (unsigned k = 0; k < 3; k++) {
+    /* unrolled: as a loop, the teapot's Gouraud frame took 0.8 % more, the an385's 0.3 % */
+    _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++) {
         pv[k].x_q4 = cx + c[k]->x, pv[k].y_q4 = cy + c[k]->y, pv[k].z = (uint32_t)c[k]->z << 16;
         shade__vertex_attrs_in(f, o, m, idx[k], pv[k].a, mode);
     }
