@@ -299,8 +299,8 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_b
             const int32_t u = lng, w = -up;
             const uint32_t l1 = ((uint32_t)(den < 0 ? -u : u) * 65536u + uden / 2) / uden;
             const uint32_t l2 = ((uint32_t)(den < 0 ? -w : w) * 65536u + uden / 2) / uden;
-            int32_t a[MAX_ATTRS];
-            for (unsigned k = 0; k < na; k++)
+            int32_t a[MAX_ATTRS]; /* unrolled for up to six: the teapot -0.3 % */
+            _Pragma("GCC unroll 6") for (unsigned k = 0; k < na; k++)
                 a[k] = (int32_t)bary_q16(v0->a[k], v1->a[k], v2->a[k], l1, l2);
             t->z[n] = (uint32_t)bary_q16(v0->z, v1->z, v2->z, l1, l2);
             t->x[n] = (int16_t)i;
