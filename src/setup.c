@@ -202,8 +202,8 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
         t->v[k] = (uint32_t)(a0 + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
     }
     t->h.clamp = cut_flag;
-    if (na == 3) /* Gouraud */
-        for (unsigned c = 0; c < 3; c++) {
+    if (na == 3) /* Gouraud; this loop and the next unrolled, each 0.1 % off the teapot's frame */
+        _Pragma("GCC unroll 3") for (unsigned c = 0; c < 3; c++) {
             t->v[1 + c] += HALF_STEP;
             /* outside [CLAMP_MARGIN, max - CLAMP_MARGIN], one unsigned compare each */
             const uint32_t span = (uint32_t)(f->chan_max[c] - 2 * CLAMP_MARGIN);
@@ -212,7 +212,7 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
         }
 #if TRI_RGB64
     if (na == 3 && tri_rgb64(f, t->h.clamp)) /* values, steps and row increments: each as one number */
-        for (unsigned k = 0; k < 3; k++) {
+        _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++) {
             uint32_t *const a = t->v + k * nv + 1;
             const uint64_t c = rgb64_pack(a[0], a[1], a[2]);
             rgb64_put(a, c);
