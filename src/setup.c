@@ -56,7 +56,16 @@ void shade__dda_init(dda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int
 
 /* The same edge in pixels (frame.h, pdda). With xa - 8 = 16 qa + ra, N = qa den + ra dy + dx off,
  * so p = qa + floor((ra dy + dx off + den - 1) / den): 32 bits while off < 16. */
-void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
+/* Inline in a host's triangle set-up (x86 sphere -0.9 %, teapot -0.9 %); a Cortex-M keeps the
+ * call, where the three inline copies per mode cost 4 KB of flash for 0.1 instructions a
+ * covered pixel. */
+#if defined(__arm__)
+#define TRI_PDDA_INIT shade__pdda_init
+#else
+#define TRI_PDDA_INIT pdda_init
+#endif
+static inline __attribute__((always_inline)) void pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb,
+                                                            int32_t row)
 {
     const int32_t dx = xb - xa, dy = yb - ya, off = 16 * row + 8 - ya, den = 16 * dy;
     const int32_t qa = shade_asr(xa - 8, 4), ra = (xa - 8) & 15;
@@ -79,6 +88,11 @@ void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, i
         d->p = (int32_t)(qa + q64);
         d->e = (uint32_t)r64;
     }
+}
+
+void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row)
+{
+    pdda_init(d, xa, ya, xb, yb, row);
 }
 
 /* Gradients past this (a sliver of almost no area) are cut to it, so that the products with
@@ -154,11 +168,11 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
     t->y_switch = (int16_t)first_row(v1->y_q4);
     t->x1 = v1->x_q4, t->y1 = v1->y_q4, t->x2 = v2->x_q4, t->y2 = v2->y_q4;
     pdda *lng = t->short_left ? &t->right : &t->left, *shrt = t->short_left ? &t->left : &t->right;
-    shade__pdda_init(lng, v0->x_q4, v0->y_q4, v2->x_q4, v2->y_q4, row);
+    TRI_PDDA_INIT(lng, v0->x_q4, v0->y_q4, v2->x_q4, v2->y_q4, row);
     if (row < t->y_switch) {
-        shade__pdda_init(shrt, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, row);
+        TRI_PDDA_INIT(shrt, v0->x_q4, v0->y_q4, v1->x_q4, v1->y_q4, row);
     } else {
-        shade__pdda_init(shrt, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, row);
+        TRI_PDDA_INIT(shrt, v1->x_q4, v1->y_q4, v2->x_q4, v2->y_q4, row);
         t->y_switch = -1; /* already past it */
     }
     /* h.y_last is set (active.c) */
