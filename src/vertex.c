@@ -236,7 +236,9 @@ static int16_t unit_q14(int32_t v)
     return (int16_t)(r > SHADE_ONE_Q14 ? SHADE_ONE_Q14 : r < -SHADE_ONE_Q14 ? -SHADE_ONE_Q14 : r);
 }
 
-shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n)
+/* Inline in vertex_shade (the teapot's Gouraud frame -1.0 %, the micro:bit's 149.5 -> 149.0
+ * instructions a covered pixel); flat's face normals call the copy below. */
+PER_VERTEX shade_vec3_q14 eye_normal(const objstate *o, shade_vec3_q14 n)
 {
     const shade_mat3 *r = &o->normal_rot;
     shade_vec3_q14 out;
@@ -253,6 +255,11 @@ shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n)
     const int64_t z = (int64_t)r->m[2][0] * n.x + (int64_t)r->m[2][1] * n.y + (int64_t)r->m[2][2] * n.z;
     shade_unit_q14(x, y, z, &out);
     return out;
+}
+
+shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n)
+{
+    return eye_normal(o, n);
 }
 
 int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out)
@@ -286,7 +293,7 @@ int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out)
 void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint32_t v)
 {
     const uint32_t i = o->first_vertex + v;
-    const shade_vec3_q14 n = shade__eye_normal(o, m->normals[v]);
+    const shade_vec3_q14 n = eye_normal(o, m->normals[v]);
     if (f->s->shading == SHADE_PHONG) {
         f->vc_n[i] = n;
     } else if (o->phong_fast) { /* directional lights, viewer at infinity: the fast model */
