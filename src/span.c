@@ -583,6 +583,23 @@ ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, in
 
 /* ---- tiny triangles ----------------------------------------------------------------------- */
 
+/* Phong's tiny pixel, out of line: its registers would otherwise be saved and restored for
+ * every flat or Gouraud one too (the teapot's Gouraud frame 0.4 % more; its Phong frame
+ * takes 0.3 % more for the call). */
+static __attribute__((noinline)) void tiny_phong(const frame *f, const rec_head *h, const int32_t *a, uint8_t px[4])
+{
+    const shade_format fmt = f->format;
+    const objstate *o = &f->obj[h->object];
+    if (o->phong_fast) {
+        uint32_t rgb[3];
+        phong_fast(&o->fl, o->fl.count, o->fl_spec, shade_asr(a[0], 15), shade_asr(a[1], 15), shade_asr(a[2], 15), rgb);
+        put_pixel(px, fmt, rgb[0], rgb[1], rgb[2]);
+    } else {
+        phong_pixel(px, fmt, o, (uint32_t)a[0], (uint32_t)a[1], (uint32_t)a[2], (uint32_t)a[3], (uint32_t)a[4],
+                    (uint32_t)a[5]);
+    }
+}
+
 /* A tiny triangle's pixel (frame.h, tiny_rec) from its values at the pixel's centre, as the
  * mode's span loop would shade it there, into out's first bpp bytes. */
 void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint8_t out[3])
@@ -602,15 +619,7 @@ void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint
         }
         put_pixel(px, fmt, c[0], c[1], c[2]);
     } else {
-        const objstate *o = &f->obj[h->object];
-        if (o->phong_fast) {
-            uint32_t rgb[3];
-            phong_fast(&o->fl, o->fl.count, o->fl_spec, shade_asr(a[0], 15), shade_asr(a[1], 15), shade_asr(a[2], 15), rgb);
-            put_pixel(px, fmt, rgb[0], rgb[1], rgb[2]);
-        } else {
-            phong_pixel(px, fmt, o, (uint32_t)a[0], (uint32_t)a[1], (uint32_t)a[2], (uint32_t)a[3], (uint32_t)a[4],
-                        (uint32_t)a[5]);
-        }
+        tiny_phong(f, h, a, px);
     }
     memcpy(out, px, 3);
 }
