@@ -71,8 +71,44 @@ static int check_scene(const shade_scene *s, const shade_target *t)
            c->tan_half_y <= (256 << 16) && c->near >= 16 && c->near <= (256 << 16);
 }
 
+/* One drawable polygon (records recs on rows top..bottom; 0: it draws nothing) into the
+ * drawn list and the per-row counts. Entries past the list's room are counted, not kept: the
+ * render then stops. */
+static inline __attribute__((always_inline)) void list_drawn(frame *f, uint32_t g, int32_t top, int32_t bottom,
+                                                             int32_t recs)
+{
+    if (recs == 0) {
+        f->st.polygons_skipped++;
+        return;
+    }
+    f->rec_delta[top] += recs;
+    f->rec_delta[bottom + 1] -= recs;
+    if (f->st.polygons_drawn < f->list_room)
+        shade__list_put(f, f->st.polygons_drawn, g, top);
+    f->bucket_start[top]++;
+    f->st.polygons_drawn++;
+}
+
+/* A polygon that is not a triangle in the cache band: through build_polygon (clip.c). */
+static void list_general(frame *f, uint8_t i, uint32_t p)
+{
+    pvert pv[CLIP_VERTS];
+    unsigned n = 3;
+    int clipped = 0;
+    int32_t top = 0, bottom = 0;
+    const int r = shade__build_polygon(f, i, p, 0, pv, &n, &clipped);
+    f->st.polygons_clipped += (uint32_t)clipped;
+    if (r == BUILD_CULLED) {
+        f->st.polygons_culled++;
+        return;
+    }
+    const int32_t recs = shade__poly_rows(f, pv, n, r, &top, &bottom);
+    list_drawn(f, f->obj[i].first_polygon + p, top, bottom, recs);
+}
+
 /* Lists every drawable polygon with its top row, counts them per row, and counts the records
- * each row holds. Entries past the list's room are counted, not kept: the render then stops.
+ * each row holds. A triangle mesh's triangles come straight from the cache (frame.h) in a loop
+ * of their own (one loop with the mesh's kind tested inside took the teapot's frame 1 % more).
  * Out of line, so that its polygon (a clipped one's vertices) is not on the stack beneath the
  * rows', which assemble polygons of their own (a micro:bit has 4 KB of stack). */
 static __attribute__((noinline)) void polygon_pass(frame *f)
@@ -80,45 +116,35 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
     for (int32_t y = 0; y <= f->h; y++)
         f->bucket_start[y] = 0, f->rec_delta[y] = 0;
     const int cull = !(f->s->flags & SHADE_NO_CULL);
+    const int32_t cx = 8 * f->w, cy = 8 * f->h;
     for (uint8_t i = 0; i < f->s->object_count; i++) {
         const shade_mesh *m = f->s->objects[i].mesh;
-        const vcache *vc = f->vc + f->obj[i].first_vertex;
-        const int triangles = shade__triangle_mesh(m);
-        const int32_t cx = 8 * f->w, cy = 8 * f->h;
-        for (uint32_t p = 0; p < m->polygon_count; p++) {
-            int32_t top = 0, bottom = 0, recs = 0;
-            int r = BUILD_GENERAL;
-            if (triangles) { /* a triangle mesh's triangles straight from the cache (frame.h) */
-                const uint16_t *idx = m->indices + 3 * p;
-                const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
-                r = shade__classify_triangle(c0, c1, c2, cull);
-                if (r == BUILD_DRAW)
-                    recs = tri_rows(f, cx + c0->x, cy + c0->y, cx + c1->x, cy + c1->y, cx + c2->x, cy + c2->y, &top, &bottom);
-            }
-            if (r == BUILD_GENERAL) { /* anything else through build_polygon */
-                pvert pv[CLIP_VERTS];
-                unsigned n = 3;
-                int clipped = 0;
-                r = shade__build_polygon(f, i, p, 0, pv, &n, &clipped);
-                f->st.polygons_clipped += (uint32_t)clipped;
-                if (r != BUILD_CULLED)
-                    recs = shade__poly_rows(f, pv, n, r, &top, &bottom);
-            }
-            if (r == BUILD_CULLED) {
-                f->st.polygons_culled++;
-                continue;
-            }
-            if (recs == 0) {
-                f->st.polygons_skipped++;
-                continue;
-            }
-            f->rec_delta[top] += recs;
-            f->rec_delta[bottom + 1] -= recs;
-            if (f->st.polygons_drawn < f->list_room)
-                shade__list_put(f, f->st.polygons_drawn, f->obj[i].first_polygon + p, top);
-            f->bucket_start[top]++;
-            f->st.polygons_drawn++;
+        const uint32_t first = f->obj[i].first_polygon;
+        if (!shade__triangle_mesh(m)) {
+            for (uint32_t p = 0; p < m->polygon_count; p++)
+                list_general(f, i, p);
+            continue;
         }
+        const vcache *vc = f->vc + f->obj[i].first_vertex;
+        const uint16_t *idx = m->indices;
+        uint32_t culled = 0;
+        for (uint32_t p = 0; p < m->polygon_count; p++, idx += 3) {
+            const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
+            const int r = shade__classify_triangle(c0, c1, c2, cull);
+            if (r == BUILD_CULLED) {
+                culled++;
+                continue;
+            }
+            if (r == BUILD_GENERAL) {
+                list_general(f, i, p);
+                continue;
+            }
+            int32_t top = 0, bottom = 0, recs = 0;
+            if (r == BUILD_DRAW)
+                recs = tri_rows(f, cx + c0->x, cy + c0->y, cx + c1->x, cy + c1->y, cx + c2->x, cy + c2->y, &top, &bottom);
+            list_drawn(f, first + p, top, bottom, recs);
+        }
+        f->st.polygons_culled += culled;
     }
     int64_t active = 0;
     for (int32_t y = 0; y < f->h; y++) {
