@@ -108,7 +108,7 @@ static void list_general(frame *f, uint8_t i, uint32_t p)
 
 /* Lists every drawable polygon with its top row, counts them per row, and counts the records
  * each row holds. A triangle mesh's triangles come straight from the cache (frame.h) in a loop
- * of their own (one loop with the mesh's kind tested inside took the teapot's frame 1 % more).
+ * of their own (one loop with the mesh's kind tested inside took the teapot's frame 0.7 % more).
  * Out of line, so that its polygon (a clipped one's vertices) is not on the stack beneath the
  * rows', which assemble polygons of their own (a micro:bit has 4 KB of stack). */
 static __attribute__((noinline)) void polygon_pass(frame *f)
