@@ -323,6 +323,68 @@ static void test_eye_point(void **state)
     assert_true(saturated > 1000);
 }
 
+/* A vertex's place in the cache (shade__vertex_place): outside the cache band, the band's sides
+ * it lies past, and behind the near plane that too, by the band written out here. At depth d
+ * (q16 eye units) the band's half-widths are floor(d kx / 2^16) and floor(d ky / 2^16) for the
+ * frame's kx = tan_x (2 GUARD_Q4 / 16) / W and ky alike; a point lies past the left side when
+ * x < -gx, past the right when x > gx, below when y < -gy, above when y > gy. The points
+ * come at and one unit either side of every side, at every depth, and behind the near plane
+ * (where d and so the half-widths are negative). */
+static void test_vertex_band(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    f.guard_kx_q16 = (int64_t)s.camera.tan_half_x * (2 * GUARD_Q4 / 16) / f.w;
+    f.guard_ky_q16 = (int64_t)s.camera.tan_half_y * (2 * GUARD_Q4 / 16) / f.h;
+    s.camera.view = shade_transform_identity();
+    shade_mesh mesh;
+    memset(&mesh, 0, sizeof mesh);
+    const shade_vec3 one_pos = {0, 0, 0};
+    mesh.positions = &one_pos;
+    mesh.vertex_count = 1;
+    shade_object ob;
+    memset(&ob, 0, sizeof ob);
+    ob.mesh = &mesh;
+    ob.model = shade_transform_identity(); /* eye point = model point, exactly */
+    objstate o;
+    memset(&o, 0, sizeof o);
+    shade__object_setup_one(&f, &ob, &o);
+    int inside = 0, outside = 0, behind = 0, on_side = 0;
+    for (int trial = 0; trial < 200000; trial++) {
+        const int64_t d = trial % 8 == 0 ? rand_in(-(1 << 20), s.camera.near - 1) /* behind */
+                                         : rand_in(s.camera.near, trial % 3 ? 1 << 22 : INT32_MAX / 2);
+        const int64_t gx = (d * f.guard_kx_q16) >> 16, gy = (d * f.guard_ky_q16) >> 16; /* floors */
+        int64_t x = rand_in(-1, 1) * gx + rand_in(-1, 1), y = rand_in(-1, 1) * gy + rand_in(-1, 1);
+        if (trial % 5 == 0) { /* anywhere about the band */
+            const int64_t bx = 2 * llabs(gx) + 2, by = 2 * llabs(gy) + 2;
+            const int32_t lx = bx > INT32_MAX ? INT32_MAX : (int32_t)bx, ly = by > INT32_MAX ? INT32_MAX : (int32_t)by;
+            x = rand_in(-lx, lx), y = rand_in(-ly, ly);
+        }
+        if (x < INT32_MIN || x > INT32_MAX || y < INT32_MIN || y > INT32_MAX)
+            continue;
+        uint8_t want = (uint8_t)((d < s.camera.near ? CLIP_NEAR : 0) | (x < -gx ? CLIP_LEFT : 0) | (x > gx ? CLIP_RIGHT : 0) |
+                                 (y < -gy ? CLIP_BOTTOM : 0) | (y > gy ? CLIP_TOP : 0));
+        on_side += x == gx || x == -gx || y == gy || y == -gy;
+        const shade_vec3 p = {(int32_t)x, (int32_t)y, (int32_t)-d};
+        vcache c;
+        shade__vertex_place(&f, &o, p, &c);
+        if (want == 0) {
+            assert_int_not_equal(c.x, VC_CLIPPED);
+            inside++;
+        } else {
+            assert_int_equal(c.x, VC_CLIPPED);
+            assert_int_equal(c.y, want);
+            outside++;
+            behind += (want & CLIP_NEAR) != 0;
+        }
+    }
+    print_message("vertex band: %d inside, %d outside (%d behind the near plane), %d on a side\n", inside, outside,
+                  behind, on_side);
+    assert_true(inside > 20000 && outside > 20000 && behind > 10000 && on_side > 20000);
+}
+
 /* A monotone n-gon's rows take the first two edges of its list on trust (span.c): every row
  * of one crosses exactly two of its edges, and the list, in the order of the edges' first rows
  * with the finished ones dropped as the row drops them, starts with those two. Random polygons
@@ -787,6 +849,7 @@ int main(void)
         cmocka_unit_test(test_pdda_by_step),
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_eye_point),
+        cmocka_unit_test(test_vertex_band),
         cmocka_unit_test(test_ngon_monotone_rows),
         cmocka_unit_test(test_row_merge),
         cmocka_unit_test(test_pow_zero),
