@@ -54,7 +54,11 @@ static inline void eye_point(const objstate *o, shade_vec3 p, int32_t e[3])
         }
         return;
     }
-#endif
+    _Pragma("GCC unroll 3") for (int i = 0; i < 3; i++) {
+        const int64_t *m = o->to_eye_q16[i];
+        e[i] = eye_round(recip_smul64(m[0], p.x) + recip_smul64(m[1], p.y) + recip_smul64(m[2], p.z), o->eye_bias[i]);
+    }
+#else
     int64_t v[3];
     _Pragma("GCC unroll 3") for (int i = 0; i < 3; i++) {
         const int64_t *m = o->to_eye_q16[i];
@@ -63,13 +67,15 @@ static inline void eye_point(const objstate *o, shade_vec3 p, int32_t e[3])
     }
     /* the three in int32 range, as nearly always: one test for all (each v + 2^31 below 2^32),
      * where the saturation of each took two compares (teapot -0.7 %; test_eye_point holds both
-     * paths, 13,791 of its coordinates saturated) */
+     * paths, 13,791 of its coordinates saturated). A Cortex-M keeps the form above: there the
+     * change moved GCC's inlining, an385 96.5 -> 97.1. */
     if (!((((uint64_t)v[0] + 0x80000000u) | ((uint64_t)v[1] + 0x80000000u) | ((uint64_t)v[2] + 0x80000000u)) >> 32)) {
         e[0] = (int32_t)v[0], e[1] = (int32_t)v[1], e[2] = (int32_t)v[2];
         return;
     }
     for (int i = 0; i < 3; i++)
         e[i] = sat32_words(v[i]);
+#endif
 }
 
 void shade__eye_point(const objstate *o, shade_vec3 p, int64_t e[3])
