@@ -261,7 +261,16 @@ static void test_triangle_setup_rgb64(void **state)
 }
 #endif
 
-/* Clipping in eye space: the near plane, then the guard band. */
+/* An object of one point (the eye-point and band tests set its transform themselves). */
+static void one_point_object(shade_mesh *mesh, shade_object *ob, const shade_vec3 *pos)
+{
+    memset(mesh, 0, sizeof *mesh);
+    mesh->positions = pos;
+    mesh->vertex_count = 1;
+    memset(ob, 0, sizeof *ob);
+    ob->mesh = mesh;
+}
+
 /* A model point to eye space: each coordinate is round(sum / 2^16) + move, halves away from
  * zero, saturated to int32, with sum the row of the object's folded matrix times the point
  * (vertex.c does the rounding and the move in one add). Written out here in 64-bit integers,
@@ -273,13 +282,9 @@ static void test_eye_point(void **state)
     shade_scene s;
     make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
     shade_mesh mesh;
-    memset(&mesh, 0, sizeof mesh);
-    const shade_vec3 one_pos = {0, 0, 0};
-    mesh.positions = &one_pos;
-    mesh.vertex_count = 1;
     shade_object ob;
-    memset(&ob, 0, sizeof ob);
-    ob.mesh = &mesh;
+    const shade_vec3 one_pos = {0, 0, 0};
+    one_point_object(&mesh, &ob, &one_pos);
     s.camera.view = shade_transform_identity();
     int halves = 0, saturated = 0;
     for (int trial = 0; trial < 20000; trial++) {
@@ -340,13 +345,9 @@ static void test_vertex_band(void **state)
     f.guard_ky_q16 = (int64_t)s.camera.tan_half_y * (2 * GUARD_Q4 / 16) / f.h;
     s.camera.view = shade_transform_identity();
     shade_mesh mesh;
-    memset(&mesh, 0, sizeof mesh);
-    const shade_vec3 one_pos = {0, 0, 0};
-    mesh.positions = &one_pos;
-    mesh.vertex_count = 1;
     shade_object ob;
-    memset(&ob, 0, sizeof ob);
-    ob.mesh = &mesh;
+    const shade_vec3 one_pos = {0, 0, 0};
+    one_point_object(&mesh, &ob, &one_pos);
     ob.model = shade_transform_identity(); /* eye point = model point, exactly */
     objstate o;
     memset(&o, 0, sizeof o);
@@ -600,6 +601,7 @@ static void test_row_merge(void **state)
     assert_true(ties > 1000);
 }
 
+/* Clipping in eye space: the near plane, then the guard band. */
 static void test_clipper(void **state)
 {
     (void)state;
