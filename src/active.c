@@ -10,12 +10,6 @@ static uint16_t take_rec(frame *f)
     return i;
 }
 
-static void give_rec(frame *f, uint16_t i)
-{
-    ((rec_head *)rec_at(f, i))->next = f->free_rec;
-    f->free_rec = i;
-}
-
 /* Forced inline on a host: left to itself, GCC moved it out of line once the n-gons' search
  * was beside it (x86 sphere +0.5 %). A Cortex-M0's inlined copies cost more than the call. */
 #if defined(__arm__)
@@ -215,13 +209,13 @@ void shade__activate(frame *f, uint32_t g, int32_t row)
 void shade__retire_ngon(frame *f, uint16_t *link, uint16_t i)
 {
     ngon_rec *g = rec_at(f, i);
-    *link = g->h.next;
     for (uint16_t e = g->edges; e != NIL;) {
-        const uint16_t next = ((rec_head *)rec_at(f, e))->next;
-        give_rec(f, e);
+        rec_head *h = rec_at(f, e);
+        const uint16_t next = h->next;
+        rec_give(f, h, e);
         e = next;
     }
-    give_rec(f, i);
+    rec_unlink(f, link, &g->h, i);
 }
 
 void shade__pool_init(frame *f, uint32_t count)

@@ -345,6 +345,21 @@ static inline void *rec_at(const frame *f, uint16_t i)
     return f->pool + f->rec_stride * i;
 }
 
+/* Record i (at h) back to the pool's free list. */
+static inline void rec_give(frame *f, rec_head *h, uint16_t i)
+{
+    h->next = f->free_rec;
+    f->free_rec = i;
+}
+
+/* Record i (at h), whose number *link holds, out of its list and back to the pool: a finished
+ * one leaves where a row's walk reaches it, with no record before it to keep. */
+static inline void rec_unlink(frame *f, uint16_t *link, rec_head *h, uint16_t i)
+{
+    *link = h->next;
+    rec_give(f, h, i);
+}
+
 /* ceil(a / 16) for any sign */
 static inline int32_t ceil16(int32_t a)
 {

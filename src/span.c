@@ -789,15 +789,12 @@ ALWAYS_INLINE void ngon_row_monotone(frame *f, rowacc *acc, ngon_rec *g, int32_t
         return; /* most rows: both go on */
     uint16_t *link = &g->edges;
     for (unsigned k = 0; k < 2 && *link != NIL; k++) {
-        rec_head *e = rec_in(pool, mode, *link);
-        if (e->y_last == y) {
-            const uint16_t done = *link;
-            *link = e->next;
-            e->next = f->free_rec; /* back to the pool */
-            f->free_rec = done;
-        } else {
+        const uint16_t i = *link;
+        rec_head *e = rec_in(pool, mode, i);
+        if (e->y_last == y)
+            rec_unlink(f, link, e, i);
+        else
             link = &e->next;
-        }
     }
 }
 
@@ -865,13 +862,10 @@ ALWAYS_INLINE void tiny_list_bpp(frame *f, rowacc *acc, int32_t y, unsigned bpp)
     for (uint16_t i = *link; i != NIL; i = *link) {
         tiny_rec *t = rec_at(f, i);
         tiny_row(acc, f->row, f->zrow, t, y, bpp);
-        if (t->h.y_last == y) {
-            *link = t->h.next;
-            t->h.next = f->free_rec;
-            f->free_rec = i;
-        } else {
+        if (t->h.y_last == y)
+            rec_unlink(f, link, &t->h, i);
+        else
             link = &t->h.next;
-        }
     }
 }
 
@@ -902,13 +896,10 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
             done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 1);
         else
             done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 0);
-        if (done) { /* out of the list, back to the pool */
-            *link = t->h.next;
-            t->h.next = f->free_rec;
-            f->free_rec = i;
-        } else {
+        if (done)
+            rec_unlink(f, link, (rec_head *)t, i);
+        else
             link = &t->h.next;
-        }
     }
     if (f->head_tiny != NIL) /* depth-tested anyway: after the triangles, whose spans they
                                 would push into the tested loops */
