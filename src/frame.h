@@ -64,6 +64,11 @@ enum { CLIP_NEAR = 1, CLIP_LEFT = 2, CLIP_RIGHT = 4, CLIP_BOTTOM = 8, CLIP_TOP =
  * needs it: until then its attribute holds VC_UNLIT_RGB or VC_UNLIT_N, values neither can
  * take, so the back faces' and the off-screen vertices of a mesh are never lit. */
 #define VC_CLIPPED INT16_MIN
+/* Before the vertex pass places them, a vertex of a mesh whose back faces are found ahead
+ * (vertex.c, face_pass) is marked: x VC_CLIPPED, y one of these (no outcode is 0). One that
+ * only such faces hold stays unplaced: nothing reads it. */
+#define VC_UNPLACED_Y 0
+#define VC_NEEDED_Y 1
 #define VC_UNLIT_RGB 0xFFFFFFFFu /* its top bits are never set in a lit colour */
 #define VC_UNLIT_N INT16_MIN     /* below -1 in q2_14 */
 typedef struct vcache {
@@ -121,6 +126,12 @@ typedef struct objstate {
     uint8_t fl_spec;          /* one of them has a specular term */
     uint32_t first_vertex;    /* into the vertex cache */
     uint32_t first_polygon;   /* into the bucket links */
+    /* Back faces found before their vertices are placed (shade__face_away), when the mesh
+     * stores its face normals and the transform is a rotation and a scale: */
+    uint8_t face_cull;
+    uint32_t facing_word;     /* its polygons' first word in the frame's facing bits */
+    int64_t eye_obj[3];       /* the eye in the mesh's own units (shade__mesh_point's) */
+    int64_t away_slack;       /* what the eye's error may add to a face's distance, q14 units */
 } objstate;
 
 /* A polygon vertex after assembly (and clipping), in the formats set-up takes. */
@@ -295,6 +306,9 @@ typedef struct frame {
                               then the drawn list's first entry of each row (and its end) */
     int32_t *rec_delta;    /* h + 1: change in active records per row, in the rows' memory
                               (needed only before the first row is drawn) */
+    uint32_t *facing;      /* a bit per polygon, each object's from a word of its own
+                              (objstate.facing_word), for a mesh whose back faces the vertex
+                              pass finds ahead (vertex.c, face_pass): 0 for such a back face */
     uint8_t *list;         /* the drawn list, at the start of the pool (work.c) */
     uint32_t list_room;    /* the entries the polygon pass has room for */
     int wide_links;        /* the list holds uint32 polygons (65535 or more), not uint16 */
@@ -583,6 +597,28 @@ static inline __attribute__((always_inline)) int shade__load_polygon(frame *f, c
     }
     *n = count;
     return 1;
+}
+
+/* Whether a triangle faces away from the eye beyond doubt, from its stored unit face normal n
+ * (q2_14) and one of its vertices p0, in the mesh's own units: the eye lies behind the
+ * triangle's plane by more than the normal's and the eye's errors could make up (vertex.c,
+ * face_cull_setup), so that the screen's test of its placed vertices would find it a back face
+ * too, but for a rounding of a face seen all but edge on, which it then drops rightly. Then
+ * its vertices need not be placed at all: a closed mesh's back half is never projected. */
+static inline int shade__face_away_at(int64_t ex, int64_t ey, int64_t ez, int64_t slack, shade_vec3_q14 n, shade_vec3 p0)
+{
+    const int64_t dx = ex - p0.x, dy = ey - p0.y, dz = ez - p0.z;
+    const int64_t d = n.x * dx + n.y * dy + n.z * dz; /* 2^14 the eye's distance from the plane */
+    /* each component of n within 1.5 of 2^14 times the true unit normal's (mesh.c's rounding),
+     * so d within 1.5 |v|_1 of the true 2^14 distance: 4 |v|_1 covers it, each |v_i| taken as
+     * v_i or its ones' complement, at least |v_i| - 1 (three units more in the slack) */
+    const int64_t v1 = (dx ^ shade_asr64(dx, 63)) + (dy ^ shade_asr64(dy, 63)) + (dz ^ shade_asr64(dz, 63));
+    return d + 4 * v1 + slack < 0;
+}
+
+static inline int shade__face_away(const objstate *o, shade_vec3_q14 n, shade_vec3 p0)
+{
+    return shade__face_away_at(o->eye_obj[0], o->eye_obj[1], o->eye_obj[2], o->away_slack, n, p0);
 }
 
 /* A mesh all of triangles, its indices three a polygon. */

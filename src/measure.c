@@ -83,7 +83,10 @@ shade_status shade_measure(const shade_scene *s, const shade_target *t, size_t *
             single one;
             single_init(&one, &f, i, &o);
             const shade_mesh *m = s->objects[i].mesh;
+            const int face_cull = o.face_cull && shade__triangle_mesh(m); /* as the polygon pass */
             for (uint32_t p = 0; p < m->polygon_count; p++) {
+                if (face_cull && shade__face_away(&o, m->face_normals[p], shade__mesh_point(m, m->indices[3 * p])))
+                    continue;
                 int32_t top, bottom;
                 const int32_t recs = polygon_rows(&one, m, p, &top, &bottom);
                 drawn += y0 == 0 && recs != 0; /* in the drawn list, counted in the first band */

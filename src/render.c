@@ -127,8 +127,13 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
         }
         const vcache *vc = f->vc + f->obj[i].first_vertex;
         const uint16_t *idx = m->indices;
+        const uint32_t *facing = f->obj[i].face_cull ? f->facing + f->obj[i].facing_word : NULL;
         uint32_t culled = 0;
         for (uint32_t p = 0; p < m->polygon_count; p++, idx += 3) {
+            if (facing && !(facing[p >> 5] >> (p & 31) & 1)) {
+                culled++; /* found by the vertex pass (vertex.c, face_pass): its vertices unplaced */
+                continue;
+            }
             const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
             const int r = shade__classify_triangle(c0, c1, c2, cull);
             if (r == BUILD_CULLED) {

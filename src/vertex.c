@@ -126,6 +126,56 @@ static int is_rotation(const shade_mat3 *r)
     return 1;
 }
 
+/* The determinant of a q16_16 matrix, q48: negative for a mirror. */
+static int64_t det_q48(const shade_mat3 *r)
+{
+    const int32_t(*a)[3] = r->m;
+    return (int64_t)a[0][0] * ((int64_t)a[1][1] * a[2][2] - (int64_t)a[1][2] * a[2][1]) -
+           (int64_t)a[0][1] * ((int64_t)a[1][0] * a[2][2] - (int64_t)a[1][2] * a[2][0]) +
+           (int64_t)a[0][2] * ((int64_t)a[1][0] * a[2][1] - (int64_t)a[1][1] * a[2][0]);
+}
+
+/* The eye in the mesh's own units, for shade__face_away: p = -A^-1 t for the folded transform
+ * e = A p + t (fold_transform), where A = s R, times extent / 2^15 for a quantised mesh. R is a
+ * rotation to within 2^-12 (is_rotation), so R^T / s is A's inverse to within 2^-11 of itself;
+ * A's rounding to q16 adds under 2^-12 when each row is 1/16 or more, and each division
+ * truncates by under a unit. The slack takes 2^14 times 2^-9 of the eye's distance and 4
+ * units for them, twice what they can add. Not for a mirror (it turns the screen's winding
+ * round), a scale the fold clamps or rounds coarsely, an eye absurdly far in the mesh's units,
+ * nor a mesh without stored normals (or with culling off): the screen's test then decides alone. */
+static void face_cull_setup(const frame *f, const shade_mesh *m, const shade_transform *to_eye, objstate *o)
+{
+    o->face_cull = 0;
+    o->eye_obj[0] = o->eye_obj[1] = o->eye_obj[2] = 0;
+    o->away_slack = 0;
+    if (!m->face_normals || (f->s->flags & SHADE_NO_CULL) || !o->rigid || det_q48(&o->normal_rot) <= 0 ||
+        to_eye->scale <= 0 || to_eye->scale > (1 << 23))
+        return;
+    for (int i = 0; i < 3; i++) {
+        int64_t big = 0;
+        for (int j = 0; j < 3; j++) {
+            const int64_t a = o->to_eye_q16[i][j] < 0 ? -o->to_eye_q16[i][j] : o->to_eye_q16[i][j];
+            big = a > big ? a : big;
+        }
+        if (big < SHADE_ONE_Q16 / 16)
+            return;
+    }
+    const int32_t(*r)[3] = o->normal_rot.m;
+    const int64_t lim = INT64_C(1) << 46;
+    int64_t far = 0;
+    for (int j = 0; j < 3; j++) {
+        /* q32: |R| <= 1 and |t| < 2^31 */
+        const int64_t num = -(r[0][j] * o->to_eye_q16[0][3] + r[1][j] * o->to_eye_q16[1][3] + r[2][j] * o->to_eye_q16[2][3]);
+        if (num >= lim || num <= -lim)
+            return;
+        const int64_t p = m->positions ? num / to_eye->scale : num * 32768 / ((int64_t)to_eye->scale * m->extent_q16);
+        o->eye_obj[j] = p;
+        far = p > far ? p : -p > far ? -p : far;
+    }
+    o->away_slack = 64 * far + (INT64_C(1) << 17) + 12; /* 12: shade__face_away's ones' complements */
+    o->face_cull = 1;
+}
+
 void shade__object_setup_one(const frame *f, const shade_object *ob, objstate *o)
 {
     const shade_scene *s = f->s;
@@ -133,6 +183,7 @@ void shade__object_setup_one(const frame *f, const shade_object *ob, objstate *o
     fold_transform(o, &to_eye, ob->mesh->positions ? 0 : ob->mesh->extent_q16);
     o->normal_rot = shade_mat3_mul(&s->camera.view.rot, &ob->model.rot);
     o->rigid = is_rotation(&o->normal_rot);
+    face_cull_setup(f, ob->mesh, &to_eye, o);
     shade_lighting_setup(&o->light, &ob->material, s->ambient, s->lights, s->light_count,
                          &s->camera.view, (s->flags & SHADE_LOCAL_VIEWER) != 0);
     o->phong_fast = !o->light.has_point;
@@ -147,20 +198,22 @@ void shade__object_setup_one(const frame *f, const shade_object *ob, objstate *o
     o->fl_spec = 0;
     for (unsigned l = 0; l < o->fl.count; l++)
         o->fl_spec |= o->fl.has_specular[l];
-    o->first_vertex = o->first_polygon = 0;
+    o->first_vertex = o->first_polygon = o->facing_word = 0;
 }
 
 void shade__object_setup(frame *f)
 {
-    uint32_t vbase = 0, pbase = 0;
+    uint32_t vbase = 0, pbase = 0, wbase = 0;
     for (uint8_t i = 0; i < f->s->object_count; i++) {
         const shade_object *ob = &f->s->objects[i];
         objstate *o = &f->obj[i];
         shade__object_setup_one(f, ob, o);
         o->first_vertex = vbase;
         o->first_polygon = pbase;
+        o->facing_word = wbase;
         vbase += ob->mesh->vertex_count;
         pbase += ob->mesh->polygon_count;
+        wbase += (ob->mesh->polygon_count + 31u) / 32u; /* work.c, facing_words */
     }
 }
 
@@ -361,6 +414,46 @@ void shade__vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache
     vertex_place(f, o, p, c);
 }
 
+/* The face pass's body for one kind of position (positions: q16 ones, else a quantised mesh's). */
+static inline __attribute__((always_inline)) void face_pass_in(frame *f, const objstate *o, const shade_mesh *m,
+                                                                 int positions)
+{
+    vcache *vc = f->vc + o->first_vertex;
+    uint32_t *bits = f->facing + o->facing_word;
+    const uint16_t *idx = m->indices;
+    const shade_vec3_q14 *fn = m->face_normals;
+    const uint32_t count = m->polygon_count;
+    /* in locals: the marks' stores could alias o's fields */
+    const int64_t ex = o->eye_obj[0], ey = o->eye_obj[1], ez = o->eye_obj[2], slack = o->away_slack;
+    uint32_t word = 0;
+    for (uint32_t k = 0; k < count; k++, idx += 3) {
+        const shade_vec3 p0 = positions ? m->positions[idx[0]] : shade__mesh_point(m, idx[0]);
+        if (!shade__face_away_at(ex, ey, ez, slack, fn[k], p0)) {
+            word |= 1u << (k & 31);
+            vc[idx[0]].y = VC_NEEDED_Y, vc[idx[1]].y = VC_NEEDED_Y, vc[idx[2]].y = VC_NEEDED_Y;
+        }
+        if ((k & 31) == 31)
+            bits[k >> 5] = word, word = 0;
+    }
+    if (count & 31)
+        bits[count >> 5] = word;
+}
+
+/* A triangle mesh's back faces found ahead by their stored normals (shade__face_away): each
+ * one's bit in f->facing left 0, each other's set and its vertices marked needed
+ * (VC_NEEDED_Y), so that the vertex pass places only those; the polygon pass takes the bits
+ * instead of testing such a face again. */
+static void face_pass(frame *f, const objstate *o, const shade_mesh *m)
+{
+    vcache *vc = f->vc + o->first_vertex;
+    for (uint32_t v = 0; v < m->vertex_count; v++) /* x and y: one word */
+        vc[v].x = VC_CLIPPED, vc[v].y = VC_UNPLACED_Y;
+    if (m->positions)
+        face_pass_in(f, o, m, 1);
+    else
+        face_pass_in(f, o, m, 0);
+}
+
 void shade__vertex_pass(frame *f)
 {
     const shade_scene *s = f->s;
@@ -369,12 +462,25 @@ void shade__vertex_pass(frame *f)
         const objstate *o = &f->obj[i];
         const shade_mesh *m = s->objects[i].mesh;
         vcache *c = &f->vc[o->first_vertex];
-        if (m->positions) /* the branch out of the loop: q16 positions, or a quantised mesh's */
+        if (o->face_cull && shade__triangle_mesh(m)) { /* only the vertices some face needs */
+            face_pass(f, o, m);
+            if (m->positions)
+                for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
+                    if (c->y == VC_NEEDED_Y)
+                        vertex_place(f, o, m->positions[v], c);
+                }
+            else
+                for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
+                    if (c->y == VC_NEEDED_Y)
+                        vertex_place(f, o, shade__mesh_point(m, v), c);
+                }
+        } else if (m->positions) { /* the branch out of the loop: q16 positions, or a quantised mesh's */
             for (uint32_t v = 0; v < m->vertex_count; v++, c++)
                 vertex_place(f, o, m->positions[v], c);
-        else
+        } else {
             for (uint32_t v = 0; v < m->vertex_count; v++, c++)
                 vertex_place(f, o, shade__mesh_point(m, v), c);
+        }
         total += m->vertex_count;
     }
     /* what a vertex holds until a drawn polygon needs it lit (frame.h) */

@@ -1,7 +1,7 @@
 /* work.c - the work area: what it holds, how big it is, where each part lies.
  *
  * In order: the objects' per-frame state; the vertex cache (6 bytes a vertex, and 4 more for
- * Gouraud's colour or 6 for Phong's normal: frame.h); the row starts of the drawn list (one
+ * Gouraud's colour or 6 for Phong's normal: frame.h); a bit a polygon (frame.h, facing); the row starts of the drawn list (one
  * per row and one for its end); the depth row and the pixel row, which during the polygon
  * pass hold its per-row record counts instead (frame.h, rec_delta); and the pool. The pool
  * holds the drawn list, then the active records. The drawn list is filled in the polygon pass
@@ -30,14 +30,20 @@ static size_t rows_bytes(const shade_work_dims *d)
 }
 
 /* A drawn-list entry during the polygon pass (polygon, top row), and after it (polygon). */
+/* The facing bits (frame.h): each object's from a word of its own. */
+static size_t facing_bytes(const shade_work_dims *d)
+{
+    return align8(sizeof(uint32_t) * (((size_t)d->polygons + 31u * d->objects) / 32u));
+}
+
 static size_t entry_bytes(uint32_t polygons) { return wide_links(polygons) ? 8u : 4u; }
 static size_t index_bytes(uint32_t polygons) { return wide_links(polygons) ? 4u : 2u; }
 
 size_t shade__fixed_bytes(const shade_work_dims *d)
 {
     return align8(sizeof(objstate) * d->objects) + align8(sizeof(vcache) * d->vertices) +
-           align8(vattr_bytes(d->shading) * d->vertices) + align8(sizeof(uint32_t) * (d->height + 1u)) +
-           rows_bytes(d);
+           align8(vattr_bytes(d->shading) * d->vertices) + facing_bytes(d) +
+           align8(sizeof(uint32_t) * (d->height + 1u)) + rows_bytes(d);
 }
 
 size_t shade__list_bytes(const shade_work_dims *d)
@@ -89,6 +95,8 @@ void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_b
     f->vc_rgb = d->shading == SHADE_GOURAUD ? (uint32_t *)(void *)w : NULL;
     f->vc_n = d->shading == SHADE_PHONG ? (shade_vec3_q14 *)(void *)w : NULL;
     w += align8(vattr_bytes(d->shading) * d->vertices);
+    f->facing = (uint32_t *)(void *)w;
+    w += facing_bytes(d);
     f->bucket_start = (uint32_t *)(void *)w;
     w += align8(sizeof(uint32_t) * (d->height + 1u));
     f->zrow = (uint32_t *)(void *)w;

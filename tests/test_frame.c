@@ -151,6 +151,35 @@ static void test_stored_face_normals(void **state)
         }
 }
 
+/* Back faces found ahead by their stored normals (frame.h, shade__face_away) before any
+ * vertex is placed: the frame is the one the screen's test alone gives (each mesh without
+ * its stored normals), byte for byte, in every mode, and so are the counts of faces culled,
+ * drawn and covered pixels. */
+static void test_face_cull_frames(void **state)
+{
+    (void)state;
+    for (int sc = 0; sc < 2; sc++)
+        for (int mode = 0; mode < 3; mode++) {
+            host_scene hs;
+            assert_true(sc ? scene_reference(&hs, (shade_shading)mode) : scene_demo(&hs, (shade_shading)mode, 320, 240));
+            host_image ahead = {0}, screen = {0};
+            shade_stats sa, ss;
+            assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_RGB565, &ahead, &sa), SHADE_OK);
+            for (unsigned i = 0; i < hs.mesh_count; i++) {
+                assert_non_null(hs.meshes[i].mesh.face_normals);
+                hs.meshes[i].mesh.face_normals = NULL;
+            }
+            assert_int_equal(fu_render(&hs.scene, 320, 240, SHADE_RGB565, &screen, &ss), SHADE_OK);
+            assert_memory_equal(ahead.pixels, screen.pixels, 320u * 240u * 2u);
+            assert_int_equal(sa.polygons_culled, ss.polygons_culled);
+            assert_int_equal(sa.polygons_drawn, ss.polygons_drawn);
+            assert_int_equal(sa.pixels_covered, ss.pixels_covered);
+            assert_true(sa.polygons_culled > 0);
+            image_free(&ahead), image_free(&screen);
+            scene_free(&hs);
+        }
+}
+
 /* The three pixel formats carry the same frame: gray8 and RGB565 are RGB888 packed, each
  * checked against its formula written out here. Gouraud's RGB565 is the exception: its spans
  * step the channels in the fields' own units and round the intensity itself to the nearest
@@ -247,6 +276,7 @@ int main(void)
         cmocka_unit_test(test_tiny_triangles),
         cmocka_unit_test(test_point_light_local_viewer),
         cmocka_unit_test(test_stored_face_normals),
+        cmocka_unit_test(test_face_cull_frames),
         cmocka_unit_test(test_formats_agree),
         cmocka_unit_test(test_rgb565_rounding),
     };

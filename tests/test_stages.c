@@ -328,6 +328,153 @@ static void test_eye_point(void **state)
     assert_true(saturated > 1000);
 }
 
+/* A random rotation about the three axes in turn, as a caller's model makes one. */
+static shade_mat3 random_rotation(void)
+{
+    const shade_mat3 a = shade_mat3_rotate(0, (uint32_t)rand_in(0, 65535)), b = shade_mat3_rotate(1, (uint32_t)rand_in(0, 65535)),
+                     c = shade_mat3_rotate(2, (uint32_t)rand_in(0, 65535));
+    const shade_mat3 ab = shade_mat3_mul(&a, &b);
+    return shade_mat3_mul(&ab, &c);
+}
+
+/* Back faces found by their stored normals before any vertex is placed (frame.h,
+ * shade__face_away, with vertex.c's face_cull_setup). The oracle, in doubles from the object's
+ * own folded transform: the triangle's eye-space vertices e_k = A p_k + t (A its q16 matrix
+ * over 2^16, t its move) face the eye at the origin when (e1 - e0) x (e2 - e0) . (-e0) > 0.
+ * No triangle that faces the eye, or is edge on to it, may be found away; every one seen
+ * from behind by more than half a degree, from at least half the distance of the mesh's
+ * origin, must be. Random rotations, scales and moves; q16
+ * meshes and quantised ones; a third of the triangles built so that the eye lies almost in
+ * their plane; two in five rotations a few units off in each element. A mirror, a mesh
+ * without normals, or culling off finds nothing. */
+static void test_face_away(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    s.camera.view = shade_transform_identity();
+    long away = 0, clearly_back = 0, near_edge = 0, edge_kept = 0;
+    for (int trial = 0; trial < 200000; trial++) {
+        const int quantised = trial % 2;
+        shade_object ob;
+        memset(&ob, 0, sizeof ob);
+        ob.model.rot = random_rotation();
+        if (trial % 5 < 2) /* off a rotation by as much as is_rotation (vertex.c) lets pass */
+            for (int i = 0; i < 3; i++)
+                for (int j = 0; j < 3; j++)
+                    ob.model.rot.m[i][j] += rand_in(-4, 4);
+        ob.model.scale = rand_in(SHADE_ONE_Q16 / 8, 64 * SHADE_ONE_Q16);
+        const int32_t reach = trial % 3 == 0 ? 1 << 22 : 1 << 28;
+        ob.model.move = (shade_vec3){rand_in(-reach, reach), rand_in(-reach, reach), rand_in(-reach, reach)};
+        shade_vec3 pos[3];
+        shade_vec3_q15 q[3];
+        const uint16_t idx[3] = {0, 1, 2};
+        shade_mesh mesh;
+        memset(&mesh, 0, sizeof mesh);
+        mesh.indices = idx, mesh.vertex_count = 3, mesh.polygon_count = 1, mesh.poly_size = 3;
+        const int32_t lim = quantised ? 32767 : 1 << 20;
+        /* the eye in the mesh's units, roughly (where the near-edge ones aim) */
+        double eye[3];
+        {
+            const int32_t(*r)[3] = ob.model.rot.m;
+            for (int j = 0; j < 3; j++)
+                eye[j] = -(r[0][j] * (double)ob.model.move.x + r[1][j] * (double)ob.model.move.y + r[2][j] * (double)ob.model.move.z) /
+                         65536.0 / (ob.model.scale / 65536.0);
+        }
+        const int32_t ext_q16 = rand_in(SHADE_ONE_Q16 / 4, 256 * SHADE_ONE_Q16);
+        if (quantised) /* q15 units: p_q16 = q ext / 2^15 */
+            for (int j = 0; j < 3; j++)
+                eye[j] *= 32768.0 / ext_q16;
+        const int edge_on = trial % 3 == 1;
+        int32_t pc[3][3];
+        for (int k = 0; k < 2; k++)
+            for (int j = 0; j < 3; j++)
+                pc[k][j] = edge_on ? rand_in(-lim / 2, lim / 2) : rand_in(-lim, lim);
+        double far = 1; /* the eye's reach from p0, for a step towards it that stays in the mesh */
+        for (int j = 0; j < 3; j++)
+            far = fmax(far, fabs(eye[j] - pc[0][j]));
+        const double a = rand_in(-1000, 1000) / 4000.0, b = rand_in(1, 1000) / 4000.0 * lim / far; /* p2 within lim */
+        for (int j = 0; j < 3; j++) {
+            double v = rand_in(-lim, lim);
+            if (edge_on) { /* p0 + a (p1 - p0) + b (eye - p0), a little off */
+                v = pc[0][j] + a * (pc[1][j] - pc[0][j]) + b * (eye[j] - pc[0][j]) + rand_in(-2, 2);
+            }
+            v = v > lim ? lim : v < -lim ? -lim : v;
+            pc[2][j] = (int32_t)v;
+        }
+        for (int k = 0; k < 3; k++) {
+            pos[k] = (shade_vec3){pc[k][0], pc[k][1], pc[k][2]};
+            q[k] = (shade_vec3_q15){(int16_t)pc[k][0], (int16_t)pc[k][1], (int16_t)pc[k][2]};
+        }
+        if (quantised)
+            mesh.positions_q15 = q, mesh.extent_q16 = ext_q16;
+        else
+            mesh.positions = pos;
+        shade_vec3_q14 n;
+        shade_face_normals(&mesh, &n);
+        mesh.face_normals = &n;
+        ob.mesh = &mesh;
+        objstate o;
+        memset(&o, 0, sizeof o);
+        shade__object_setup_one(&f, &ob, &o);
+        if (!o.face_cull)
+            continue;
+        double e[3][3];
+        for (int k = 0; k < 3; k++)
+            for (int i = 0; i < 3; i++)
+                e[k][i] = ((double)o.to_eye_q16[i][0] * pc[k][0] + (double)o.to_eye_q16[i][1] * pc[k][1] +
+                           (double)o.to_eye_q16[i][2] * pc[k][2]) / 65536.0 + (double)o.to_eye_q16[i][3];
+        const double u[3] = {e[1][0] - e[0][0], e[1][1] - e[0][1], e[1][2] - e[0][2]};
+        const double w[3] = {e[2][0] - e[0][0], e[2][1] - e[0][1], e[2][2] - e[0][2]};
+        const double c[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+        const double cl = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]), el = sqrt(e[0][0] * e[0][0] + e[0][1] * e[0][1] + e[0][2] * e[0][2]);
+        if (cl == 0 || el == 0)
+            continue;
+        const double facing = -(c[0] * e[0][0] + c[1] * e[0][1] + c[2] * e[0][2]) / (cl * el); /* the sine of the eye's angle to the plane */
+        const int found = shade__face_away(&o, n, shade__mesh_point(&mesh, 0));
+        if (found && facing > -1e-12)
+            fail_msg("trial %d: a triangle facing the eye (%.3g) found away", trial, facing);
+        away += found;
+        const double tl = sqrt((double)o.to_eye_q16[0][3] * (double)o.to_eye_q16[0][3] + (double)o.to_eye_q16[1][3] * (double)o.to_eye_q16[1][3] +
+                               (double)o.to_eye_q16[2][3] * (double)o.to_eye_q16[2][3]);
+        if (facing < -0.01 && el >= tl / 2) { /* its slack is a share of the eye's distance from the mesh's origin */
+            clearly_back++;
+            if (!found)
+                fail_msg("trial %d: a back face (%.3g) not found", trial, facing);
+        }
+        if (fabs(facing) < 1e-4) {
+            near_edge++;
+            edge_kept += !found;
+        }
+    }
+    print_message("face_away: %ld found away, %ld clearly back all found, %ld within 1e-4 of edge on (%ld left to the screen)\n",
+                  away, clearly_back, near_edge, edge_kept);
+    assert_true(clearly_back > 50000 && near_edge > 1000);
+    /* what turns it off */
+    shade_vec3 pos[3] = {{0, 0, 0}, {SHADE_ONE_Q16, 0, 0}, {0, SHADE_ONE_Q16, 0}};
+    const uint16_t idx[3] = {0, 1, 2};
+    shade_mesh mesh = {.positions = pos, .indices = idx, .vertex_count = 3, .polygon_count = 1, .poly_size = 3};
+    shade_vec3_q14 n;
+    shade_face_normals(&mesh, &n);
+    shade_object ob = {.mesh = &mesh, .model = shade_transform_identity()};
+    ob.model.move.z = -4 * SHADE_ONE_Q16;
+    objstate o;
+    shade__object_setup_one(&f, &ob, &o);
+    assert_false(o.face_cull); /* no stored normals */
+    mesh.face_normals = &n;
+    shade__object_setup_one(&f, &ob, &o);
+    assert_true(o.face_cull);
+    ob.model.rot.m[0][0] = -SHADE_ONE_Q16; /* a mirror */
+    shade__object_setup_one(&f, &ob, &o);
+    assert_false(o.face_cull);
+    ob.model.rot.m[0][0] = SHADE_ONE_Q16;
+    s.flags |= SHADE_NO_CULL;
+    shade__object_setup_one(&f, &ob, &o);
+    assert_false(o.face_cull);
+    s.flags &= ~SHADE_NO_CULL;
+}
+
 /* A vertex's place in the cache (shade__vertex_place): outside the cache band, the band's sides
  * it lies past, and behind the near plane that too, by the band written out here. At depth d
  * (q16 eye units) the band's half-widths are floor(d kx / 2^16) and floor(d ky / 2^16) for the
@@ -852,6 +999,7 @@ int main(void)
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_eye_point),
         cmocka_unit_test(test_vertex_band),
+        cmocka_unit_test(test_face_away),
         cmocka_unit_test(test_ngon_monotone_rows),
         cmocka_unit_test(test_row_merge),
         cmocka_unit_test(test_pow_zero),
