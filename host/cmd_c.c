@@ -59,8 +59,9 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
     /* the positions as written, and the face normals the renderer would find from them
      * (quantised ones give slightly different directions), so the frames are the same */
     shade_vec3_q14 *fnrm = calloc(me->polygon_count ? me->polygon_count : 1, sizeof *fnrm);
+    int32_t *foff = calloc(me->polygon_count ? me->polygon_count : 1, sizeof *foff);
     shade_vec3_q15 *q15 = quantise ? calloc(me->vertex_count, sizeof *q15) : NULL;
-    if (!fnrm || (quantise && !q15)) {
+    if (!fnrm || !foff || (quantise && !q15)) {
         fprintf(stderr, "mesh2c: out of memory\n");
         exit(1);
     }
@@ -72,6 +73,7 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
         qm.positions = NULL, qm.positions_q15 = q15, qm.extent_q16 = extent;
     }
     shade_face_normals(&qm, fnrm);
+    shade_face_offsets(&qm, fnrm, foff);
     if (quantise) {
         fprintf(f, "/* q1_15 fractions of the extent, %d / 65536 */\n", extent);
         fprintf(f, "static const shade_vec3_q15 %s_positions_q15[%u] = {\n", name, me->vertex_count);
@@ -88,7 +90,11 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
     fprintf(f, "};\n\nstatic const shade_vec3_q14 %s_face_normals[%u] = {\n", name, me->polygon_count ? me->polygon_count : 1);
     for (uint32_t p = 0; p < me->polygon_count; p++)
         fprintf(f, "    {%d, %d, %d},\n", fnrm[p].x, fnrm[p].y, fnrm[p].z);
+    fprintf(f, "};\n\nstatic const int32_t %s_face_offsets[%u] = {\n", name, me->polygon_count ? me->polygon_count : 1);
+    for (uint32_t p = 0; p < me->polygon_count; p++)
+        fprintf(f, "%s%d,%s", p % 8 == 0 ? "    " : " ", foff[p], p % 8 == 7 || p + 1 == me->polygon_count ? "\n" : "");
     free(fnrm);
+    free(foff);
     free(q15);
     fprintf(f, "};\n\nstatic const uint16_t %s_indices[%u] = {\n", name, nidx);
     for (uint32_t i = 0; i < nidx; i++)
@@ -105,8 +111,8 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
         fprintf(f, "    .positions_q15 = %s_positions_q15,\n    .extent_q16 = %d,\n", name, extent);
     else
         fprintf(f, "    .positions = %s_positions,\n", name);
-    fprintf(f, "    .normals = %s_normals,\n    .face_normals = %s_face_normals,\n    .indices = %s_indices,\n", name,
-            name, name);
+    fprintf(f, "    .normals = %s_normals,\n    .face_normals = %s_face_normals,\n    .face_offsets = %s_face_offsets,\n"
+               "    .indices = %s_indices,\n", name, name, name, name);
     if (!uniform)
         fprintf(f, "    .poly_start = %s_poly_start,\n", name);
     else

@@ -38,6 +38,7 @@ void shapes_free(host_mesh *m)
     free(m->positions);
     free(m->normals);
     free(m->face_normals);
+    free(m->face_offsets);
     free(m->indices);
     free(m->poly_start);
     memset(m, 0, sizeof *m);
@@ -46,11 +47,16 @@ void shapes_free(host_mesh *m)
 int shapes_face_normals(host_mesh *o)
 {
     free(o->face_normals);
-    o->face_normals = calloc(o->mesh.polygon_count ? o->mesh.polygon_count : 1, sizeof *o->face_normals);
+    free(o->face_offsets);
+    const uint32_t n = o->mesh.polygon_count ? o->mesh.polygon_count : 1;
+    o->face_normals = calloc(n, sizeof *o->face_normals);
+    o->face_offsets = calloc(n, sizeof *o->face_offsets);
     o->mesh.face_normals = o->face_normals;
-    if (!o->face_normals)
+    o->mesh.face_offsets = o->face_offsets;
+    if (!o->face_normals || !o->face_offsets)
         return 0;
     shade_face_normals(&o->mesh, o->face_normals);
+    shade_face_offsets(&o->mesh, o->face_normals, o->face_offsets);
     return 1;
 }
 

@@ -10,6 +10,7 @@ typedef struct host_mesh {
     shade_vec3 *positions;
     shade_vec3_q14 *normals;
     shade_vec3_q14 *face_normals; /* the mesh's face_normals, or NULL */
+    int32_t *face_offsets;        /* and its face_offsets, with them */
     uint16_t *indices;
     uint32_t *poly_start;   /* NULL for all-triangle meshes */
 } host_mesh;
@@ -28,7 +29,8 @@ int shapes_cube(host_mesh *out);
  * face normals (shapes_face_normals). 0 when out of memory. */
 int shapes_compute_normals(host_mesh *out);
 /* Gives out->mesh the face normals flat shading would find every frame (shade_face_normals),
- * in out->face_normals. 0 when out of memory. */
+ * in out->face_normals, and the plane offsets that find back faces ahead with them
+ * (shade_face_offsets), in out->face_offsets. 0 when out of memory. */
 int shapes_face_normals(host_mesh *out);
 void shapes_free(host_mesh *m);
 

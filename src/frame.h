@@ -130,8 +130,9 @@ typedef struct objstate {
      * stores its face normals and the transform is a rotation and a scale: */
     uint8_t face_cull;
     uint32_t facing_word;     /* its polygons' first word in the frame's facing bits */
-    int64_t eye_obj[3];       /* the eye in the mesh's own units (shade__mesh_point's) */
-    int64_t away_slack;       /* what the eye's error may add to a face's distance, q14 units */
+    int32_t eye_obj[3];       /* the eye in the mesh's own units (shade__mesh_point's) */
+    int64_t away_slack;       /* what the eye's error and size may add to a face's distance
+                                 (frame.h, shade__face_away), q14 units */
 } objstate;
 
 /* A polygon vertex after assembly (and clipping), in the formats set-up takes. */
@@ -273,20 +274,6 @@ static inline void rgb64_put(uint32_t *p, uint64_t c)
 #define TRI_RGB64 0
 #endif
 
-/* The projection's scales: 8 W and 8 H (q28_4 per unit of x / -z, half the frame) times 2^16.
- * A host keeps them so in 64 bits, as its 64-bit product is one instruction; a Cortex-M keeps
- * 8 W and 8 H, multiplies 32 x 32 bits and shifts (a 64 x 32-bit product is three multiplies
- * there, and a load of both halves). The same numerators either way. */
-#if defined(__arm__)
-typedef int32_t proj_scale;
-#define PROJ_SCALE(n) (8 * (int32_t)(n))
-#define PROJ_NUM(s, e) (recip_smul((s), (e)) * 65536)
-#else
-typedef int64_t proj_scale;
-#define PROJ_SCALE(n) ((int64_t)8 * (n) * SHADE_ONE_Q16)
-#define PROJ_NUM(s, e) recip_smul64((s), (e))
-#endif
-
 typedef struct frame {
     const shade_scene *s;
     uint16_t w, h;
@@ -296,8 +283,8 @@ typedef struct frame {
     int32_t chan_max[3];   /* Gouraud: full scale of each channel as the raster steps it */
     int64_t guard_kx_q16, guard_ky_q16; /* cache band half-widths per unit of -z */
     int64_t clip_kx_q16, clip_ky_q16;   /* guard band half-widths per unit of -z */
-    proj_scale proj_x, proj_y;          /* the projection's scales (vertex.c) */
-    shade_recip r_tan_x, r_tan_y;       /* 1 / tan_half_x and 1 / tan_half_y (recip.h) */
+    shade_recip proj_kx, proj_ky;       /* 8 W / tan_half_x and 8 H / tan_half_y as reciprocals
+                                           are kept (recip.h), for the projection (vertex.c) */
     objstate *obj;
     vcache *vc;
     uint32_t *vc_rgb;      /* Gouraud: per vertex, vc_rgb_from_q16 or VC_UNLIT_RGB */
@@ -600,25 +587,22 @@ static inline __attribute__((always_inline)) int shade__load_polygon(frame *f, c
 }
 
 /* Whether a triangle faces away from the eye beyond doubt, from its stored unit face normal n
- * (q2_14) and one of its vertices p0, in the mesh's own units: the eye lies behind the
- * triangle's plane by more than the normal's and the eye's errors could make up (vertex.c,
- * face_cull_setup), so that the screen's test of its placed vertices would find it a back face
- * too, but for a rounding of a face seen all but edge on, which it then drops rightly. Then
- * its vertices need not be placed at all: a closed mesh's back half is never projected. */
-static inline int shade__face_away_at(int64_t ex, int64_t ey, int64_t ez, int64_t slack, shade_vec3_q14 n, shade_vec3 p0)
+ * (q2_14) and plane offset (shade_face_offsets): n . e + 2^16 offset + 2 |e|_1 bounds 2^14
+ * times the eye's true distance in front of the plane from above (mesh.h), and the slack
+ * (vertex.c, face_cull_setup) the eye's own error, which it also folds 2 |e|_1 into. So a face
+ * found away is a back face for the screen's test too, but for a rounding of one seen all but
+ * edge on, which it then drops rightly; and its vertices need not be placed at all. The eye
+ * is within int32 (face_cull_setup): one 32 x 32-bit product a component on a Cortex-M. */
+static inline int shade__face_away_at(int32_t ex, int32_t ey, int32_t ez, int64_t slack, shade_vec3_q14 n, int32_t offset)
 {
-    const int64_t dx = ex - p0.x, dy = ey - p0.y, dz = ez - p0.z;
-    const int64_t d = n.x * dx + n.y * dy + n.z * dz; /* 2^14 the eye's distance from the plane */
-    /* each component of n within 1.5 of 2^14 times the true unit normal's (mesh.c's rounding),
-     * so d within 1.5 |v|_1 of the true 2^14 distance: 4 |v|_1 covers it, each |v_i| taken as
-     * v_i or its ones' complement, at least |v_i| - 1 (three units more in the slack) */
-    const int64_t v1 = (dx ^ shade_asr64(dx, 63)) + (dy ^ shade_asr64(dy, 63)) + (dz ^ shade_asr64(dz, 63));
-    return d + 4 * v1 + slack < 0;
+    const int64_t d = (int64_t)n.x * ex + (int64_t)n.y * ey + (int64_t)n.z * ez + (int64_t)offset * 65536;
+    return d + slack < 0;
 }
 
-static inline int shade__face_away(const objstate *o, shade_vec3_q14 n, shade_vec3 p0)
+static inline int shade__face_away(const objstate *o, const shade_mesh *m, uint32_t p)
 {
-    return shade__face_away_at(o->eye_obj[0], o->eye_obj[1], o->eye_obj[2], o->away_slack, n, p0);
+    return shade__face_away_at(o->eye_obj[0], o->eye_obj[1], o->eye_obj[2], o->away_slack, m->face_normals[p],
+                               m->face_offsets[p]);
 }
 
 /* A mesh all of triangles, its indices three a polygon. */
@@ -633,6 +617,7 @@ int shade__build_polygon(frame *f, uint8_t oi, uint32_t p, int with_attrs, pvert
                          int *clipped);
 
 /* render.c: the checks and the frame's constants both passes (render, measure) share */
+shade_recip shade__proj_scale(uint32_t n, int32_t tan_q16);
 shade_status shade__frame_start(frame *f, const shade_scene *s, const shade_target *t, shade_work_dims *d);
 
 /* (px - xa)(yb - ya) - (xb - xa)(py - ya) for an edge a -> b going down (yb > ya): >= 0 where

@@ -85,7 +85,7 @@ shade_status shade_measure(const shade_scene *s, const shade_target *t, size_t *
             const shade_mesh *m = s->objects[i].mesh;
             const int face_cull = o.face_cull && shade__triangle_mesh(m); /* as the polygon pass */
             for (uint32_t p = 0; p < m->polygon_count; p++) {
-                if (face_cull && shade__face_away(&o, m->face_normals[p], shade__mesh_point(m, m->indices[3 * p])))
+                if (face_cull && shade__face_away(&o, m, p))
                     continue;
                 int32_t top, bottom;
                 const int32_t recs = polygon_rows(&one, m, p, &top, &bottom);

@@ -116,6 +116,19 @@ void shade_face_normals(const shade_mesh *m, shade_vec3_q14 *out)
         out[p] = shade__face_normal_fast(m, p);
 }
 
+void shade_face_offsets(const shade_mesh *m, const shade_vec3_q14 *normals, int32_t *out)
+{
+    for (uint32_t p = 0; p < m->polygon_count; p++) {
+        const shade_vec3 p0 = shade__mesh_point(m, m->indices[shade_mesh_poly_first(m, p)]);
+        const shade_vec3_q14 n = normals[p];
+        const int64_t ax = p0.x < 0 ? -(int64_t)p0.x : p0.x, ay = p0.y < 0 ? -(int64_t)p0.y : p0.y,
+                      az = p0.z < 0 ? -(int64_t)p0.z : p0.z;
+        /* |n . p0| < 2^14 sqrt(3) 2^31 and the rest below 2^35: the quotient fits 31 bits */
+        const int64_t v = 2 * (ax + ay + az) - ((int64_t)n.x * p0.x + (int64_t)n.y * p0.y + (int64_t)n.z * p0.z);
+        out[p] = (int32_t)shade_asr64(v + 65535, 16); /* the ceiling */
+    }
+}
+
 void shade_vertex_normals(const shade_mesh *m, shade_normal_sum *sum, shade_vec3_q14 *out)
 {
     for (uint32_t v = 0; v < m->vertex_count; v++)

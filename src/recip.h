@@ -214,6 +214,17 @@ static inline shade_recip recip_mul(shade_recip a, shade_recip b)
     return r;
 }
 
+/* n / d as a reciprocal's mantissa and scale (n / d = m / 2^sh, m in [2^31, 2^32)), from d's
+ * reciprocal r, for n r.m in [2^32, 2^64) and r.sh above n r.m's bit length less 32: the
+ * product's top 32 bits, so to within 2^-31 of itself more than r's own error. */
+static inline shade_recip recip_scaled(shade_recip r, uint64_t n)
+{
+    const uint64_t v = n * r.m;
+    const unsigned drop = 32u - recip_clz64(v); /* v's bits past 32 */
+    const shade_recip q = {(uint32_t)(v >> drop), r.sh - drop};
+    return q;
+}
+
 /* v / 2^k rounded half up, 1 <= k <= 62 and v < 2^63, from v's 32-bit halves: the shift's
  * result plus the bit below it, (v + 2^(k-1)) >> k = (v >> k) + (v >> (k - 1) & 1). A
  * Cortex-M shifts 64 bits by a variable count with a branchy sequence of a dozen or more

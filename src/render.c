@@ -253,11 +253,22 @@ shade_status shade__frame_start(frame *f, const shade_scene *s, const shade_targ
     f->guard_ky_q16 = ky > cap ? cap : ky;
     f->clip_kx_q16 = cx > cap ? cap : cx;
     f->clip_ky_q16 = cy > cap ? cap : cy;
-    f->proj_x = PROJ_SCALE(f->w);
-    f->proj_y = PROJ_SCALE(f->h);
-    f->r_tan_x = recip_of((uint64_t)s->camera.tan_half_x);
-    f->r_tan_y = recip_of((uint64_t)s->camera.tan_half_y);
+    f->proj_kx = shade__proj_scale(f->w, s->camera.tan_half_x);
+    f->proj_ky = shade__proj_scale(f->h, s->camera.tan_half_y);
     return SHADE_OK;
+}
+
+/* 8 n / tan in q28_4 per unit of x / -z (half a frame of n pixels over tan) as a reciprocal's
+ * mantissa and scale, (8 n 2^16) / tan_q16: n in [1, 4096] and tan in [2^8, 2^24] (check_scene)
+ * keep 8 n 2^16 m below 2^63 and the scale in [9, 38]. Above 31 it is brought to 31 (a
+ * quotient below 2 then, its mantissa still 24 bits or more), so that with a depth's scale,
+ * at most 63, the projection's shift stays at most 62 (vertex.c, project). */
+shade_recip shade__proj_scale(uint32_t n, int32_t tan_q16)
+{
+    shade_recip k = recip_scaled(recip_of((uint64_t)tan_q16), (uint64_t)(8 * n) << 16);
+    if (k.sh > 31)
+        k.m >>= k.sh - 31, k.sh = 31;
+    return k;
 }
 
 shade_status shade_render(const shade_scene *s, const shade_target *t, void *work, size_t work_bytes,

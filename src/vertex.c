@@ -139,17 +139,19 @@ static int64_t det_q48(const shade_mat3 *r)
  * e = A p + t (fold_transform), where A = s R, times extent / 2^15 for a quantised mesh. R is a
  * rotation to within 2^-12 (is_rotation), so R^T / s is A's inverse to within 2^-11 of itself;
  * A's rounding to q16 adds under 2^-12 when each row is 1/16 or more, and each division
- * truncates by under a unit. The slack takes 2^14 times 2^-9 of the eye's distance and 4
- * units for them, twice what they can add. Not for a mirror (it turns the screen's winding
- * round), a scale the fold clamps or rounds coarsely, an eye absurdly far in the mesh's units,
- * nor a mesh without stored normals (or with culling off): the screen's test then decides alone. */
+ * truncates by under a unit. The slack takes 2^14 times 2^-9 of the eye's distance and 8
+ * units for those, twice what they can add (tests/test_stages.c finds 1/64 of it too little),
+ * and the normal's rounding against the eye, 2 |e|_1 (mesh.h). Not for a mirror (it turns the
+ * screen's winding round), a scale the fold clamps or rounds coarsely, an eye 2^30 units or
+ * more away in the mesh's units, nor a mesh without stored normals and offsets (or with
+ * culling off): the screen's test then decides alone. */
 static void face_cull_setup(const frame *f, const shade_mesh *m, const shade_transform *to_eye, objstate *o)
 {
     o->face_cull = 0;
     o->eye_obj[0] = o->eye_obj[1] = o->eye_obj[2] = 0;
     o->away_slack = 0;
-    if (!m->face_normals || (f->s->flags & SHADE_NO_CULL) || !o->rigid || det_q48(&o->normal_rot) <= 0 ||
-        to_eye->scale <= 0 || to_eye->scale > (1 << 23))
+    if (!m->face_normals || !m->face_offsets || (f->s->flags & SHADE_NO_CULL) || !o->rigid ||
+        det_q48(&o->normal_rot) <= 0 || to_eye->scale <= 0 || to_eye->scale > (1 << 23))
         return;
     for (int i = 0; i < 3; i++) {
         int64_t big = 0;
@@ -161,18 +163,23 @@ static void face_cull_setup(const frame *f, const shade_mesh *m, const shade_tra
             return;
     }
     const int32_t(*r)[3] = o->normal_rot.m;
-    const int64_t lim = INT64_C(1) << 46;
-    int64_t far = 0;
+    const int64_t lim = INT64_C(1) << 46, near = INT64_C(1) << 30;
+    int64_t far = 0, sum = 0;
+    int32_t eye[3];
     for (int j = 0; j < 3; j++) {
         /* q32: |R| <= 1 and |t| < 2^31 */
         const int64_t num = -(r[0][j] * o->to_eye_q16[0][3] + r[1][j] * o->to_eye_q16[1][3] + r[2][j] * o->to_eye_q16[2][3]);
         if (num >= lim || num <= -lim)
             return;
         const int64_t p = m->positions ? num / to_eye->scale : num * 32768 / ((int64_t)to_eye->scale * m->extent_q16);
-        o->eye_obj[j] = p;
+        if (p >= near || p <= -near)
+            return;
+        eye[j] = (int32_t)p;
         far = p > far ? p : -p > far ? -p : far;
+        sum += p < 0 ? -p : p;
     }
-    o->away_slack = 64 * far + (INT64_C(1) << 17) + 12; /* 12: shade__face_away's ones' complements */
+    o->eye_obj[0] = eye[0], o->eye_obj[1] = eye[1], o->eye_obj[2] = eye[2];
+    o->away_slack = 64 * far + (INT64_C(1) << 17) + 2 * sum;
     o->face_cull = 1;
 }
 
@@ -270,13 +277,14 @@ PER_VERTEX void project(const frame *f, int32_t ex, int32_t ey, uint32_t depth, 
                         uint32_t *z)
 {
     const shade_camera *c = &f->s->camera;
-    /* |e| < 2^31 and the scales <= 2^31, so each numerator stays under 2^62. The divisions
-     * are multiplications by reciprocals (recip.h: a Cortex-M has no 64-bit divide), the
-     * depth's taken here once, tan's once a frame. */
+    /* The divisions are multiplications by reciprocals (recip.h: a Cortex-M has no 64-bit
+     * divide), the depth's taken here once, 8 W / tan's once a frame (shade__proj_scale) and
+     * the two multiplied, so that each coordinate is one 32 x 32-bit product and a rounding
+     * shift. Depth's scale in [36, 63] and the frame's in [9, 31] keep the product's in
+     * [13, 62], as recip_div_shl needs; the quotient is good to about 2^-27 of itself. */
     const shade_recip rd = recip_of32(depth); /* depth in [near, 2^31] */
-    /* depth in [2^4, 2^31] and tan in [2^8, 2^24] keep the product's scale in [44, 86] */
-    *x_q4 = recip_div(PROJ_NUM(f->proj_x, ex), recip_mul(rd, f->r_tan_x));
-    *y_q4 = -recip_div(PROJ_NUM(f->proj_y, ey), recip_mul(rd, f->r_tan_y));
+    *x_q4 = recip_div_shl(ex, 0, recip_mul(rd, f->proj_kx));
+    *y_q4 = -recip_div_shl(ey, 0, recip_mul(rd, f->proj_ky));
     /* near (in [2^4, 2^24]) 2^32 / depth from one 32-bit product: rd's scale less 32 lies in
      * [4, 31], as recip_div_shl needs, and depth >= near keeps the quotient <= 2^32 */
     const int64_t d = recip_div_shl(c->near, 32, rd);
@@ -414,44 +422,33 @@ void shade__vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache
     vertex_place(f, o, p, c);
 }
 
-/* The face pass's body for one kind of position (positions: q16 ones, else a quantised mesh's). */
-static inline __attribute__((always_inline)) void face_pass_in(frame *f, const objstate *o, const shade_mesh *m,
-                                                                 int positions)
-{
-    vcache *vc = f->vc + o->first_vertex;
-    uint32_t *bits = f->facing + o->facing_word;
-    const uint16_t *idx = m->indices;
-    const shade_vec3_q14 *fn = m->face_normals;
-    const uint32_t count = m->polygon_count;
-    /* in locals: the marks' stores could alias o's fields */
-    const int64_t ex = o->eye_obj[0], ey = o->eye_obj[1], ez = o->eye_obj[2], slack = o->away_slack;
-    uint32_t word = 0;
-    for (uint32_t k = 0; k < count; k++, idx += 3) {
-        const shade_vec3 p0 = positions ? m->positions[idx[0]] : shade__mesh_point(m, idx[0]);
-        if (!shade__face_away_at(ex, ey, ez, slack, fn[k], p0)) {
-            word |= 1u << (k & 31);
-            vc[idx[0]].y = VC_NEEDED_Y, vc[idx[1]].y = VC_NEEDED_Y, vc[idx[2]].y = VC_NEEDED_Y;
-        }
-        if ((k & 31) == 31)
-            bits[k >> 5] = word, word = 0;
-    }
-    if (count & 31)
-        bits[count >> 5] = word;
-}
-
-/* A triangle mesh's back faces found ahead by their stored normals (shade__face_away): each
- * one's bit in f->facing left 0, each other's set and its vertices marked needed
- * (VC_NEEDED_Y), so that the vertex pass places only those; the polygon pass takes the bits
- * instead of testing such a face again. */
+/* A triangle mesh's back faces found ahead by their stored normals and offsets
+ * (shade__face_away): each one's bit in f->facing left 0, each other's set and its vertices
+ * marked needed (VC_NEEDED_Y), so that the vertex pass places only those; the polygon pass
+ * takes the bits instead of testing such a face again. */
 static void face_pass(frame *f, const objstate *o, const shade_mesh *m)
 {
     vcache *vc = f->vc + o->first_vertex;
     for (uint32_t v = 0; v < m->vertex_count; v++) /* x and y: one word */
         vc[v].x = VC_CLIPPED, vc[v].y = VC_UNPLACED_Y;
-    if (m->positions)
-        face_pass_in(f, o, m, 1);
-    else
-        face_pass_in(f, o, m, 0);
+    uint32_t *bits = f->facing + o->facing_word;
+    const uint16_t *idx = m->indices;
+    const shade_vec3_q14 *fn = m->face_normals;
+    const int32_t *off = m->face_offsets;
+    const uint32_t count = m->polygon_count;
+    /* in locals: the marks' stores could alias o's fields */
+    const int32_t ex = o->eye_obj[0], ey = o->eye_obj[1], ez = o->eye_obj[2];
+    const int64_t slack = o->away_slack;
+    for (uint32_t k0 = 0; k0 < count; k0 += 32) { /* a word of bits at a time */
+        const uint32_t n = count - k0 < 32 ? count - k0 : 32;
+        uint32_t word = 0;
+        for (uint32_t k = 0; k < n; k++, idx += 3)
+            if (!shade__face_away_at(ex, ey, ez, slack, fn[k0 + k], off[k0 + k])) {
+                word |= 1u << k;
+                vc[idx[0]].y = VC_NEEDED_Y, vc[idx[1]].y = VC_NEEDED_Y, vc[idx[2]].y = VC_NEEDED_Y;
+            }
+        bits[k0 >> 5] = word;
+    }
 }
 
 void shade__vertex_pass(frame *f)

@@ -135,6 +135,7 @@ static void test_stored_face_normals(void **state)
             for (unsigned i = 0; i < hs.mesh_count; i++) {
                 host_mesh *hm = &hs.meshes[i];
                 hm->mesh.face_normals = hm->face_normals;
+                hm->mesh.face_offsets = NULL; /* the screen's test culls: these normals are not the mesh's */
                 for (uint32_t p = 0; p < hm->mesh.polygon_count; p++)
                     hm->face_normals[p].x = (int16_t)-hm->face_normals[p].x, hm->face_normals[p].y = (int16_t)-hm->face_normals[p].y,
                     hm->face_normals[p].z = (int16_t)-hm->face_normals[p].z;

@@ -309,6 +309,7 @@ static void test_quantised_positions(void **state)
         coarse[v] = (shade_vec3_q15){(int16_t)lround(p->x / 3.0), (int16_t)lround(p->y / 3.0), (int16_t)lround(p->z / 3.0)};
     }
     hm.mesh.face_normals = NULL; /* the positions moved: each mesh finds its own, every frame */
+    hm.mesh.face_offsets = NULL;
     shade_mesh qm = hm.mesh, cm = hm.mesh;
     qm.positions = NULL, qm.positions_q15 = q, qm.extent_q16 = 2 * SHADE_ONE_Q16;
     cm.positions = NULL, cm.positions_q15 = coarse, cm.extent_q16 = 3 * SHADE_ONE_Q16 / 2;

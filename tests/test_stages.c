@@ -103,10 +103,8 @@ static void make_frame(frame *f, shade_scene *s, uint16_t w, uint16_t h, shade_s
     f->nattr = shade__attrs_for(mode);
     f->clip_kx_q16 = (int64_t)s->camera.tan_half_x * 2 * CLIP_PX / w;
     f->clip_ky_q16 = (int64_t)s->camera.tan_half_y * 2 * CLIP_PX / h;
-    f->proj_x = PROJ_SCALE(w);
-    f->proj_y = PROJ_SCALE(h);
-    f->r_tan_x = recip_of((uint64_t)s->camera.tan_half_x);
-    f->r_tan_y = recip_of((uint64_t)s->camera.tan_half_y);
+    f->proj_kx = shade__proj_scale(w, s->camera.tan_half_x);
+    f->proj_ky = shade__proj_scale(h, s->camera.tan_half_y);
 }
 
 /* The plane through three vertices, evaluated in doubles. */
@@ -337,8 +335,8 @@ static shade_mat3 random_rotation(void)
     return shade_mat3_mul(&ab, &c);
 }
 
-/* Back faces found by their stored normals before any vertex is placed (frame.h,
- * shade__face_away, with vertex.c's face_cull_setup). The oracle, in doubles from the object's
+/* Back faces found by their stored normals and offsets before any vertex is placed (frame.h,
+ * shade__face_away, with vertex.c's face_cull_setup and shade_face_offsets). The oracle, in doubles from the object's
  * own folded transform: the triangle's eye-space vertices e_k = A p_k + t (A its q16 matrix
  * over 2^16, t its move) face the eye at the origin when (e1 - e0) x (e2 - e0) . (-e0) > 0.
  * No triangle that faces the eye, or is edge on to it, may be found away; every one seen
@@ -412,8 +410,10 @@ static void test_face_away(void **state)
         else
             mesh.positions = pos;
         shade_vec3_q14 n;
+        int32_t off;
         shade_face_normals(&mesh, &n);
-        mesh.face_normals = &n;
+        shade_face_offsets(&mesh, &n, &off);
+        mesh.face_normals = &n, mesh.face_offsets = &off;
         ob.mesh = &mesh;
         objstate o;
         memset(&o, 0, sizeof o);
@@ -432,7 +432,7 @@ static void test_face_away(void **state)
         if (cl == 0 || el == 0)
             continue;
         const double facing = -(c[0] * e[0][0] + c[1] * e[0][1] + c[2] * e[0][2]) / (cl * el); /* the sine of the eye's angle to the plane */
-        const int found = shade__face_away(&o, n, shade__mesh_point(&mesh, 0));
+        const int found = shade__face_away(&o, &mesh, 0);
         if (found && facing > -1e-12)
             fail_msg("trial %d: a triangle facing the eye (%.3g) found away", trial, facing);
         away += found;
@@ -456,13 +456,18 @@ static void test_face_away(void **state)
     const uint16_t idx[3] = {0, 1, 2};
     shade_mesh mesh = {.positions = pos, .indices = idx, .vertex_count = 3, .polygon_count = 1, .poly_size = 3};
     shade_vec3_q14 n;
+    int32_t off;
     shade_face_normals(&mesh, &n);
+    shade_face_offsets(&mesh, &n, &off);
     shade_object ob = {.mesh = &mesh, .model = shade_transform_identity()};
     ob.model.move.z = -4 * SHADE_ONE_Q16;
     objstate o;
     shade__object_setup_one(&f, &ob, &o);
     assert_false(o.face_cull); /* no stored normals */
     mesh.face_normals = &n;
+    shade__object_setup_one(&f, &ob, &o);
+    assert_false(o.face_cull); /* nor offsets */
+    mesh.face_offsets = &off;
     shade__object_setup_one(&f, &ob, &o);
     assert_true(o.face_cull);
     ob.model.rot.m[0][0] = -SHADE_ONE_Q16; /* a mirror */

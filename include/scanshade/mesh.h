@@ -28,6 +28,11 @@ typedef struct shade_mesh {
     const shade_vec3_q14 *face_normals; /* polygon_count unit face normals from
                                        shade_face_normals, or NULL: flat shading then finds
                                        each drawn polygon's every frame (the same values) */
+    const int32_t *face_offsets;    /* with face_normals: polygon_count plane offsets from
+                                       shade_face_offsets, or NULL. Together they let the
+                                       renderer find a triangle mesh's back faces before it
+                                       projects a vertex, and leave the vertices that only
+                                       back faces hold unprojected (about half a closed mesh's) */
     const uint16_t *indices;        /* the polygons' vertex indices, one polygon after another */
     const uint32_t *poly_start;     /* polygon_count + 1 offsets into indices, or NULL when every
                                        polygon has poly_size vertices */
@@ -67,6 +72,14 @@ int shade_face_normal(const shade_mesh *m, uint32_t polygon, shade_vec3_q14 *out
  * the same with them or without. Stored, they cost 6 bytes a polygon and spare each drawn
  * flat polygon about 400 instructions a frame (x86, the benchmark's sphere). */
 void shade_face_normals(const shade_mesh *m, shade_vec3_q14 *out);
+
+/* Each polygon's plane offset for finding back faces ahead, one per polygon into out, from
+ * its unit face normal n (normals[p], as shade_face_normals gives it) and its first vertex p0
+ * in the mesh's own units (q16_16, or a quantised mesh's q1_15): ceil((2 |p0|_1 - n . p0) /
+ * 2^16), so that the eye e lies behind the plane whenever n . e + 2^16 offset + 2 |e|_1 < 0
+ * (the 2 |.|_1 terms take the normal's rounding, within 1.5 of each component). A triangle
+ * then needs neither its vertices nor a product with them. 4 bytes a polygon. */
+void shade_face_offsets(const shade_mesh *m, const shade_vec3_q14 *normals, int32_t *out);
 
 /* The textbook vertex normal: the normalised sum of the unit normals of the polygons that
  * share the vertex. `sum` is caller scratch of vertex_count entries (int32 x3, q2_14 sums
