@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "frame_util.h"
+#include "test_util.h"
 #include "scanshade/mesh.h"
 #include "scene.h"
 #include "shapes.h"
@@ -218,6 +219,72 @@ static void test_face_normals(void **state)
     shapes_free(&sphere), shapes_free(&torus), shapes_free(&cube);
 }
 
+/* shade_face_offsets: ceil((2 |p0|_1 - n . p0) / 2^16) for each polygon, written out here in
+ * exact integers, on the shapes and a quantised mesh; and what it is for (mesh.h): wherever
+ * n . e + 2^16 offset + 2 |e|_1 < 0, the eye e lies behind the polygon's plane by the double
+ * formula's unit normal, for eyes near and far. */
+static void test_face_offsets(void **state)
+{
+    (void)state;
+    host_mesh sphere, torus;
+    assert_true(shapes_sphere(&sphere, 12, 24));
+    assert_true(shapes_torus(&torus, 1.0, 0.35, 16, 10));
+    static const shade_vec3_q15 q[3] = {{-30000, 1200, 500}, {20000, 3000, -100}, {-2000, 15000, 32767}};
+    static const uint16_t qidx[3] = {0, 1, 2};
+    static const shade_vec3_q14 nrm[3] = {{0, 0, 16384}, {0, 0, 16384}, {0, 0, 16384}};
+    const shade_mesh qm = {.positions_q15 = q, .extent_q16 = 3 * SHADE_ONE_Q16, .normals = nrm, .indices = qidx,
+                           .vertex_count = 3, .polygon_count = 1, .poly_size = 3};
+    const shade_mesh *ms[3] = {&sphere.mesh, &torus.mesh, &qm};
+    uint64_t rng = 12345;
+    long behind = 0, tried = 0;
+    for (int k = 0; k < 3; k++) {
+        const shade_mesh *m = ms[k];
+        shade_vec3_q14 *fn = calloc(m->polygon_count, sizeof *fn);
+        int32_t *off = calloc(m->polygon_count, sizeof *off);
+        assert_non_null(fn);
+        assert_non_null(off);
+        shade_face_normals(m, fn);
+        shade_face_offsets(m, fn, off);
+        if (k < 2) /* the shapes give their meshes them */
+            assert_memory_equal(off, m->face_offsets, m->polygon_count * sizeof *off);
+        for (uint32_t p = 0; p < m->polygon_count; p++) {
+            const uint32_t first = shade_mesh_poly_first(m, p);
+            const uint16_t v0 = m->indices[first];
+            int64_t c[3];
+            if (m->positions)
+                c[0] = m->positions[v0].x, c[1] = m->positions[v0].y, c[2] = m->positions[v0].z;
+            else
+                c[0] = m->positions_q15[v0].x, c[1] = m->positions_q15[v0].y, c[2] = m->positions_q15[v0].z;
+            const int64_t num = 2 * (llabs(c[0]) + llabs(c[1]) + llabs(c[2])) - (fn[p].x * c[0] + fn[p].y * c[1] + fn[p].z * c[2]);
+            const int64_t want = num >= 0 ? (num + 65535) / 65536 : -(-num / 65536); /* the ceiling */
+            assert_int_equal(off[p], want);
+            double u[3];
+            newell_unit(m, p, u);
+            for (int t = 0; t < 200; t++) {
+                const int64_t reach = t % 2 ? 1 << 18 : 1 << 24;
+                int64_t e[3];
+                for (int i = 0; i < 3; i++)
+                    e[i] = (int64_t)(tu_rand64(&rng) % (uint64_t)(2 * reach + 1)) - reach;
+                const int64_t d = fn[p].x * e[0] + fn[p].y * e[1] + fn[p].z * e[2] + 65536 * (int64_t)off[p] +
+                                  2 * (llabs(e[0]) + llabs(e[1]) + llabs(e[2]));
+                tried++;
+                if (d >= 0)
+                    continue;
+                behind++;
+                const double dist = u[0] * (double)(e[0] - c[0]) + u[1] * (double)(e[1] - c[1]) + u[2] * (double)(e[2] - c[2]);
+                if (!(dist < 0))
+                    fail_msg("mesh %d polygon %u: the eye (%lld %lld %lld) found behind, %g in front", k, p, (long long)e[0],
+                             (long long)e[1], (long long)e[2], dist);
+            }
+        }
+        free(fn);
+        free(off);
+    }
+    print_message("face offsets: %ld of %ld eyes found behind a plane, each behind it by the double formula\n", behind, tried);
+    assert_true(behind > tried / 4);
+    shapes_free(&sphere), shapes_free(&torus);
+}
+
 static void test_mesh_check(void **state)
 {
     (void)state;
@@ -361,6 +428,7 @@ int main(void)
         cmocka_unit_test(test_cube_corner),
         cmocka_unit_test(test_sphere),
         cmocka_unit_test(test_face_normals),
+        cmocka_unit_test(test_face_offsets),
         cmocka_unit_test(test_mesh_check),
         cmocka_unit_test(test_quantised_positions),
     };
