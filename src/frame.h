@@ -312,7 +312,7 @@ typedef struct frame {
     uint16_t free_rec;
     uint16_t head_rec;     /* the triangles, drawn first on each row */
     uint16_t head_tiny;    /* the tiny triangles, drawn next (span.c) */
-    uint16_t head_ngon;    /* the n-gons, after them: see shade__activate */
+    uint16_t head_ngon;    /* the n-gons, after them: see active.c, activate */
     uint16_t head_new;     /* the triangles joining on this row, sorted, until merged */
     uint16_t last_insert;  /* the one of them put in last, or NIL */
     uint16_t last_ngon;    /* and the convex n-gon, or NIL */
@@ -837,7 +837,7 @@ uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, i
 
 /* active.c */
 void shade__pool_init(frame *f, uint32_t count);
-void shade__activate(frame *f, uint32_t g, int32_t row);
+void shade__activate_row(frame *f, int32_t row); /* the row's polygons of the drawn list */
 void shade__queue_tri(frame *f, uint16_t i);
 void shade__merge_row(frame *f);
 void shade__retire_ngon(frame *f, uint16_t *link, uint16_t i);

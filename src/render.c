@@ -317,8 +317,8 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     clear_row(&f, pattern, 0, f.w);
     for (int32_t y = 0; y < f.h; y++) {
         f.last_ngon = NIL;
-        for (uint32_t j = f.bucket_start[y]; j < f.bucket_start[y + 1]; j++)
-            shade__activate(&f, shade__list_get(&f, j), y);
+        if (f.bucket_start[y] != f.bucket_start[y + 1])
+            shade__activate_row(&f, y);
         if (f.head_new != NIL)
             shade__merge_row(&f);
         shade__draw_row(&f, y);
