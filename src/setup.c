@@ -296,17 +296,20 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_b
     const unsigned na = f->nattr;
     unsigned n = 0;
     t->top = (int16_t)r0;
+    /* the edge values' steps a pixel along a row (side32 is linear in px) */
+    const int32_t dlng = 16 * (v2->y_q4 - v0->y_q4), dup = 16 * (v1->y_q4 - v0->y_q4), dlow = 16 * (v2->y_q4 - v1->y_q4);
     for (int32_t j = r0; j <= r1; j++) {
-        const int32_t py = 16 * j + 8;
+        const int32_t py = 16 * j + 8, px0 = 16 * c0 + 8;
         if (py < v0->y_q4 || py >= v2->y_q4)
             continue;
         const int upper = py < v1->y_q4;
+        /* covers_xy in 32 bits, written out to keep its edge values: the long edge v0 -> v2 and
+         * the short side's edge on this row, each from the row's first candidate stepped on */
+        int32_t lng = side32(v0, v2, px0, py) - dlng, up = side32(v0, v1, px0, py) - dup;
+        int32_t low = upper ? 0 : side32(v1, v2, px0, py) - dlow;
         for (int32_t i = c0; i <= c1; i++) {
-            const int32_t px = 16 * i + 8;
-            /* covers_xy in 32 bits, written out to keep its edge values: the long edge v0 -> v2 and
-             * the short side's edge on this row */
-            const int32_t lng = side32(v0, v2, px, py), up = side32(v0, v1, px, py);
-            const int32_t shrt = upper ? up : side32(v1, v2, px, py);
+            lng += dlng, up += dup, low += dlow;
+            const int32_t shrt = upper ? up : low;
             if (!(short_left ? shrt >= 0 && lng < 0 : lng >= 0 && shrt < 0))
                 continue;
             /* v1's weight times den is lng, v2's is -up; inside, both take den's sign */
