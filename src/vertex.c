@@ -429,8 +429,9 @@ void shade__vertex_place(const frame *f, const objstate *o, shade_vec3 p, vcache
 static void face_pass(frame *f, const objstate *o, const shade_mesh *m)
 {
     vcache *vc = f->vc + o->first_vertex;
-    for (uint32_t v = 0; v < m->vertex_count; v++) /* x and y: one word */
-        vc[v].x = VC_CLIPPED, vc[v].y = VC_UNPLACED_Y;
+    const vcache unplaced = {VC_CLIPPED, VC_UNPLACED_Y, 0};
+    for (uint32_t v = 0; v < m->vertex_count; v++) /* x and y: one 4-byte store */
+        memcpy(&vc[v], &unplaced, 4);
     uint32_t *bits = f->facing + o->facing_word;
     const uint16_t *idx = m->indices;
     const shade_vec3_q14 *fn = m->face_normals;
@@ -439,13 +440,14 @@ static void face_pass(frame *f, const objstate *o, const shade_mesh *m)
     /* in locals: the marks' stores could alias o's fields */
     const int32_t ex = o->eye_obj[0], ey = o->eye_obj[1], ez = o->eye_obj[2];
     const int64_t slack = o->away_slack;
+    const int16_t needed = VC_NEEDED_Y;
     for (uint32_t k0 = 0; k0 < count; k0 += 32) { /* a word of bits at a time */
         const uint32_t n = count - k0 < 32 ? count - k0 : 32;
         uint32_t word = 0;
-        for (uint32_t k = 0; k < n; k++, idx += 3)
-            if (!shade__face_away_at(ex, ey, ez, slack, fn[k0 + k], off[k0 + k])) {
+        for (uint32_t k = 0; k < n; k++, idx += 3, fn++, off++)
+            if (!shade__face_away_at(ex, ey, ez, slack, *fn, *off)) {
                 word |= 1u << k;
-                vc[idx[0]].y = VC_NEEDED_Y, vc[idx[1]].y = VC_NEEDED_Y, vc[idx[2]].y = VC_NEEDED_Y;
+                vc[idx[0]].y = needed, vc[idx[1]].y = needed, vc[idx[2]].y = needed;
             }
         bits[k0 >> 5] = word;
     }
