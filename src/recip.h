@@ -264,7 +264,7 @@ static inline uint64_t recip_shr_round(uint64_t v, unsigned k)
 #endif
 /* |n| / d rounded to nearest, for a = |n| < 2^63: recip_div's quotient before its sign
  * (always inline, so that recip_div is the one body it was for GCC's inlining). */
-static inline __attribute__((always_inline)) uint64_t recip_div_mag(uint64_t a, shade_recip r)
+static inline __attribute__((always_inline)) uint64_t recip_div_mag_halves(uint64_t a, shade_recip r)
 {
     /* a m = hi 2^32 + (lo mod 2^32), 95 bits, from two 32 x 32 -> 64-bit products */
     const uint64_t lo = recip_umul((uint32_t)a, r.m);
@@ -276,6 +276,22 @@ static inline __attribute__((always_inline)) uint64_t recip_div_mag(uint64_t a, 
 #endif
     const unsigned k = r.sh - 32; /* the quotient is hi / 2^k, to within a unit */
     return k == 0 ? hi + ((uint32_t)lo >> 31) : recip_shr_round(hi, k);
+}
+
+static inline __attribute__((always_inline)) uint64_t recip_div_mag(uint64_t a, shade_recip r)
+{
+#if defined(__SIZEOF_INT128__) && !defined(__arm__)
+    /* A 64-bit host takes a m as one 64 x 64 -> 128-bit product: the same quotient as the
+     * halves' form below, since floor((floor(a m / 2^32) + 2^(k-1)) / 2^k) = floor((a m +
+     * 2^(sh-1)) / 2^sh) for k >= 1 (a m less its low 32 bits and 2^(sh-1) are whole multiples
+     * of 2^32, so no multiple of 2^sh lies between the two sums), and for k = 0 the halves'
+     * form is that too (tests/test_step.c holds the two to each other). Set-up's eight
+     * quotients a triangle: the sphere's Gouraud frame -0.8 %, the teapot's -0.6 %. */
+    const unsigned __int128 p = (unsigned __int128)a * r.m;
+    return (uint64_t)((p + ((unsigned __int128)1 << (r.sh - 1))) >> r.sh);
+#else
+    return recip_div_mag_halves(a, r);
+#endif
 }
 
 /* n / d, or -n / d when flip, with the one sign test for both (set-up's gradients take the

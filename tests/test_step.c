@@ -185,6 +185,30 @@ static void test_mul_halves(void **state)
                         edge64[i] * (uint64_t)(int64_t)(int32_t)edge[j]);
 }
 
+/* A 64-bit host's quotient from one 128-bit product (recip.h, recip_div_mag) is the halves'
+ * form's, which a Cortex-M takes: numerators of every size below 2^63, reciprocals of every
+ * divisor (scales 32 to 94), and the extremes of both. */
+static void test_recip_div_mag_forms(void **state)
+{
+    (void)state;
+    unsigned long cases = 0;
+    for (int trial = 0; trial < 2000000; trial++) {
+        const unsigned db = 1 + (unsigned)(rnd() % 63), nb = (unsigned)(rnd() % 64);
+        const uint64_t d = (rnd() >> (64 - db)) | 1u;
+        uint64_t a = nb ? rnd() >> (64 - nb) : 0;
+        a = trial % 97 == 0 ? (UINT64_C(1) << 63) - 1 : a >> 1; /* below 2^63 */
+        shade_recip r = recip_of(d);
+        if (trial % 101 == 0)
+            r.m = UINT32_MAX;
+        assert_true(r.sh >= 32 && r.sh <= 94);
+        if (recip_div_mag(a, r) != recip_div_mag_halves(a, r))
+            fail_msg("a %llu m %u sh %u: %llu against %llu", (unsigned long long)a, r.m, r.sh,
+                     (unsigned long long)recip_div_mag(a, r), (unsigned long long)recip_div_mag_halves(a, r));
+        cases++;
+    }
+    print_message("recip_div_mag: %lu quotients, both forms the same\n", cases);
+}
+
 static void test_recip(void **state)
 {
     (void)state;
@@ -260,7 +284,7 @@ int main(void)
         cmocka_unit_test(test_edge_drift),
         cmocka_unit_test(test_edge_start),
         cmocka_unit_test(test_span_drift),
-        cmocka_unit_test(test_recip), cmocka_unit_test(test_recip_of32), cmocka_unit_test(test_recip_div_shl),
+        cmocka_unit_test(test_recip), cmocka_unit_test(test_recip_div_mag_forms), cmocka_unit_test(test_recip_of32), cmocka_unit_test(test_recip_div_shl),
         cmocka_unit_test(test_mul_halves),
     };
     return cmocka_run_group_tests_name("step", tests, NULL, NULL);
