@@ -106,7 +106,8 @@ static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g,
             memcpy(h->flat_px + 2, h->flat_px, 2);
     }
     tri_box b;
-    if (n == 3 && shade__tiny_centres(f, pv, &b)) {
+    const int tiny = !(f->facing[f->obj[oi].facing_word + (p >> 5)] >> (p & 31) & 1); /* render.c found it */
+    if (n == 3 && tiny && shade__tiny_centres(f, pv, &b)) {
         h->kind = REC_TINY;
         h->y_last = (int16_t)b.r1;
         shade__tiny_setup(f, (tiny_rec *)h, pv, &b);

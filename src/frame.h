@@ -294,8 +294,10 @@ typedef struct frame {
     int32_t *rec_delta;    /* h + 1: change in active records per row, in the rows' memory
                               (needed only before the first row is drawn) */
     uint32_t *facing;      /* a bit per polygon, each object's from a word of its own
-                              (objstate.facing_word), for a mesh whose back faces the vertex
-                              pass finds ahead (vertex.c, face_pass): 0 for such a back face */
+                              (objstate.facing_word): for a mesh whose back faces the vertex
+                              pass finds ahead (vertex.c, face_pass), 0 for such a back face;
+                              then, for a drawn polygon, 0 when the polygon pass found it tiny
+                              (tri_rows), which activation takes instead of testing it */
     uint8_t *list;         /* the drawn list, at the start of the pool (work.c) */
     uint32_t list_room;    /* the entries the polygon pass has room for */
     int wide_links;        /* the list holds uint32 polygons (65535 or more), not uint16 */
@@ -743,8 +745,9 @@ static inline int tri_box_of(const frame *f, int32_t x0, int32_t y0, int32_t x1,
     return 1;
 }
 
-/* The rows a drawn triangle covers, and whether it draws anything (its one record): what
- * shade__poly_rows gives for a triangle, on scalars, so that the polygon pass can take it
+/* The rows a drawn triangle covers, and whether it draws anything (its one record): 0, 1, or
+ * 2 for one that is tiny (shade__tiny_centres would find it so). What shade__poly_rows gives
+ * for a triangle (there 1 for either), on scalars, so that the polygon pass can take it
  * straight from the vertex cache. Forced inline: GCC left it out of line in the polygon pass,
  * a call a front face; inline, the teapot's frame took 0.7 % fewer instructions. */
 static inline __attribute__((always_inline)) int32_t tri_rows(const frame *f, int32_t x0, int32_t y0, int32_t x1,
@@ -761,7 +764,7 @@ static inline __attribute__((always_inline)) int32_t tri_rows(const frame *f, in
         return 1;
     if (!tri_box_small(&b)) /* the frame cut its candidates down */
         return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 1);
-    return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 0);
+    return 2 * tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 0); /* tiny (tiny_rec) */
 }
 
 /* A triangle's vertices by y: v[0] the top, v[2] the bottom (ties keep their order). */
@@ -780,7 +783,7 @@ static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned
                                        int32_t *bottom_out)
 {
     if (built == BUILD_DRAW && n == 3) /* a triangle's edges cover every row of its extent */
-        return tri_rows(f, pv[0].x_q4, pv[0].y_q4, pv[1].x_q4, pv[1].y_q4, pv[2].x_q4, pv[2].y_q4, top_out, bottom_out);
+        return tri_rows(f, pv[0].x_q4, pv[0].y_q4, pv[1].x_q4, pv[1].y_q4, pv[2].x_q4, pv[2].y_q4, top_out, bottom_out) != 0;
     int32_t top = INT32_MAX, bottom = -1, edges = 0;
     /* no pixel centre (16 i + 8) inside its x extent: nothing to draw */
     int has_centre = 0;
@@ -815,7 +818,8 @@ static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned
 }
 
 /* Whether assembled triangle pv is tiny (tiny_rec), and if so its candidate centres: columns
- * c0..c1 and rows r0..r1, within the frame. Inline, as activation takes it for every triangle. */
+ * c0..c1 and rows r0..r1, within the frame. Inline, as activation takes it for every triangle
+ * the polygon pass found tiny. */
 static inline int shade__tiny_centres(const frame *f, const pvert *pv, tri_box *b)
 {
     tri_box t;

@@ -121,13 +121,19 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
         const shade_mesh *m = f->s->objects[i].mesh;
         const uint32_t first = f->obj[i].first_polygon;
         if (!shade__triangle_mesh(m)) {
+            for (uint32_t w = 0; w < (m->polygon_count + 31u) / 32u; w++) /* none tiny (frame.h, facing) */
+                f->facing[f->obj[i].facing_word + w] = UINT32_MAX;
             for (uint32_t p = 0; p < m->polygon_count; p++)
                 list_general(f, i, p);
             continue;
         }
         const vcache *vc = f->vc + f->obj[i].first_vertex;
         const uint16_t *idx = m->indices;
-        const uint32_t *facing = f->obj[i].face_cull ? f->facing + f->obj[i].facing_word : NULL;
+        uint32_t *const bits = f->facing + f->obj[i].facing_word;
+        const uint32_t *facing = f->obj[i].face_cull ? bits : NULL;
+        if (!facing) /* every face kept (the vertex pass found none ahead), none yet tiny */
+            for (uint32_t w = 0; w < (m->polygon_count + 31u) / 32u; w++)
+                bits[w] = UINT32_MAX;
         uint32_t culled = 0;
         for (uint32_t p = 0; p < m->polygon_count; p++, idx += 3) {
             if (facing && !(facing[p >> 5] >> (p & 31) & 1)) {
@@ -147,7 +153,9 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
             int32_t top = 0, bottom = 0, recs = 0;
             if (r == BUILD_DRAW)
                 recs = tri_rows(f, cx + c0->x, cy + c0->y, cx + c1->x, cy + c1->y, cx + c2->x, cy + c2->y, &top, &bottom);
-            list_drawn(f, first + p, top, bottom, recs);
+            if (recs == 2) /* tiny, for activation: its bit cleared, its face bit read (frame.h, facing) */
+                bits[p >> 5] &= ~(1u << (p & 31));
+            list_drawn(f, first + p, top, bottom, recs != 0);
         }
         f->st.polygons_culled += culled;
     }
