@@ -196,20 +196,22 @@ void shade__merge_row(frame *f)
     }
 }
 
-/* Every polygon whose top row is this one, in one call a row rather than one a polygon
- * (the teapot's frame takes 1,907 of them): the mode's body inlined into its loop. */
-static inline __attribute__((always_inline)) void activate_all(frame *f, int32_t row, shade_shading mode)
+/* Every polygon whose top row is this one (drawn-list entries first..end - 1: frame.h, bucket),
+ * in one call a row rather than one a polygon (the teapot's frame takes 1,907 of them): the
+ * mode's body inlined into its loop. */
+static inline __attribute__((always_inline)) void activate_all(frame *f, int32_t row, uint32_t first, uint32_t end,
+                                                               shade_shading mode)
 {
-    for (uint32_t j = f->bucket_start[row]; j < f->bucket_start[row + 1]; j++)
+    for (uint32_t j = first; j < end; j++)
         activate(f, shade__list_get(f, j), row, mode);
 }
 
-void shade__activate_row(frame *f, int32_t row)
+void shade__activate_row(frame *f, int32_t row, uint32_t first, uint32_t end)
 {
     switch (f->s->shading) {
-    case SHADE_FLAT: activate_all(f, row, SHADE_FLAT); break;
-    case SHADE_GOURAUD: activate_all(f, row, SHADE_GOURAUD); break;
-    default: activate_all(f, row, SHADE_PHONG); break;
+    case SHADE_FLAT: activate_all(f, row, first, end, SHADE_FLAT); break;
+    case SHADE_GOURAUD: activate_all(f, row, first, end, SHADE_GOURAUD); break;
+    default: activate_all(f, row, first, end, SHADE_PHONG); break;
     }
 }
 

@@ -289,8 +289,12 @@ typedef struct frame {
     vcache *vc;
     uint32_t *vc_rgb;      /* Gouraud: per vertex, vc_rgb_from_q16 or VC_UNLIT_RGB */
     shade_vec3_q14 *vc_n;  /* Phong: per vertex, the eye-space unit normal or VC_UNLIT_N in x */
-    uint32_t *bucket_start;/* h + 1: the polygon pass's count of drawn polygons per top row,
-                              then the drawn list's first entry of each row (and its end) */
+    void *bucket;          /* 2 h + 1 list indices, as wide as the list's (uint16, or uint32
+                              with wide_links: shade__bucket), by key 2 y + direct: the polygon
+                              pass's count of drawn polygons whose top row is y (direct 0), or
+                              of tiny triangles drawn on row y alone (direct 1: no record,
+                              shade__tiny_direct_row), then the drawn list's first entry of each
+                              key (and its end) */
     int32_t *rec_delta;    /* h + 1: change in active records per row, in the rows' memory
                               (needed only before the first row is drawn) */
     uint32_t *facing;      /* a bit per polygon, each object's from a word of its own
@@ -421,7 +425,7 @@ size_t shade__list_bytes(const shade_work_dims *d);
 size_t shade__pool_bytes(const shade_work_dims *d);
 void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_bytes); /* up to the list */
 void shade__layout_pool(frame *f, const shade_work_dims *d); /* the records, after d->drawn entries */
-void shade__list_sort(frame *f, uint32_t n, uint32_t *cursor);
+void shade__list_sort(frame *f, uint32_t n, void *cursor);
 
 /* Drawn-list entry i during the polygon pass: polygon g and its top row. */
 static inline void shade__list_put(frame *f, uint32_t i, uint32_t g, int32_t top)
@@ -433,6 +437,20 @@ static inline void shade__list_put(frame *f, uint32_t i, uint32_t g, int32_t top
         uint16_t *e = (uint16_t *)(void *)f->list + 2 * (size_t)i;
         e[0] = (uint16_t)g, e[1] = (uint16_t)top;
     }
+}
+
+/* The drawn list's first entry of key k (frame.h, bucket), or during the polygon pass its count. */
+static inline uint32_t shade__bucket(const frame *f, uint32_t k)
+{
+    return f->wide_links ? ((const uint32_t *)f->bucket)[k] : ((const uint16_t *)f->bucket)[k];
+}
+
+static inline void shade__bucket_set(frame *f, uint32_t k, uint32_t v)
+{
+    if (f->wide_links)
+        ((uint32_t *)f->bucket)[k] = v;
+    else
+        ((uint16_t *)f->bucket)[k] = (uint16_t)v;
 }
 
 /* The polygon of sorted entry i. */
@@ -745,14 +763,15 @@ static inline int tri_box_of(const frame *f, int32_t x0, int32_t y0, int32_t x1,
     return 1;
 }
 
-/* The rows a drawn triangle covers, and whether it draws anything (its one record): 0, 1, or
- * 2 for one that is tiny (shade__tiny_centres would find it so). What shade__poly_rows gives
- * for a triangle (there 1 for either), on scalars, so that the polygon pass can take it
+/* The rows a drawn triangle covers, and whether it draws anything (its one record): 0, 1, 2
+ * for one that is tiny (shade__tiny_centres would find it so), or 3 for a tiny one whose
+ * candidate pixel centres all lie on one row, *row_out (it takes no record). What shade__poly_rows
+ * gives for a triangle, on scalars, so that the polygon pass can take it
  * straight from the vertex cache. Forced inline: GCC left it out of line in the polygon pass,
  * a call a front face; inline, the teapot's frame took 0.7 % fewer instructions. */
 static inline __attribute__((always_inline)) int32_t tri_rows(const frame *f, int32_t x0, int32_t y0, int32_t x1,
                                                               int32_t y1, int32_t x2, int32_t y2, int32_t *top_out,
-                                                              int32_t *bottom_out)
+                                                              int32_t *bottom_out, int32_t *row_out)
 {
     tri_box b;
     if (!tri_box_of(f, x0, y0, x1, y1, x2, y2, &b))
@@ -764,7 +783,12 @@ static inline __attribute__((always_inline)) int32_t tri_rows(const frame *f, in
         return 1;
     if (!tri_box_small(&b)) /* the frame cut its candidates down */
         return tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 1);
-    return 2 * tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 0); /* tiny (tiny_rec) */
+    if (b.r0 != b.r1) /* tiny over rows (tiny_rec) */
+        return 2 * tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 0);
+    *row_out = b.r0;
+    /* tiny with one row of candidates: drawn on it straight from the cache (span.c,
+     * shade__tiny_direct_row) */
+    return 3 * tri_covers_any_xy(x0, y0, x1, y1, x2, y2, b.c0, b.c1, b.r0, b.r1, 0);
 }
 
 /* A triangle's vertices by y: v[0] the top, v[2] the bottom (ties keep their order). */
@@ -778,12 +802,23 @@ static inline void tri_sort_y(const pvert *pv, const pvert **v0, const pvert **v
 }
 
 /* The rows a built polygon covers and the records it takes there (0: it draws nothing), for
- * the polygon pass and shade_measure alike; inline, as it runs once a polygon a frame. */
-static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned n, int built, int32_t *top_out,
-                                       int32_t *bottom_out)
+ * the polygon pass and shade_measure alike; inline, as it runs once a polygon a frame. -1,
+ * when direct (a triangle mesh's triangle straight from the cache, as the polygon pass takes
+ * it), for a tiny triangle drawn on its one row without a record (tri_rows' 3): the row in
+ * *top_out. */
+static inline int32_t shade__poly_rows(const frame *f, const pvert *pv, unsigned n, int built, int direct,
+                                       int32_t *top_out, int32_t *bottom_out)
 {
-    if (built == BUILD_DRAW && n == 3) /* a triangle's edges cover every row of its extent */
-        return tri_rows(f, pv[0].x_q4, pv[0].y_q4, pv[1].x_q4, pv[1].y_q4, pv[2].x_q4, pv[2].y_q4, top_out, bottom_out) != 0;
+    if (built == BUILD_DRAW && n == 3) { /* a triangle's edges cover every row of its extent */
+        int32_t row = 0;
+        const int32_t r = tri_rows(f, pv[0].x_q4, pv[0].y_q4, pv[1].x_q4, pv[1].y_q4, pv[2].x_q4, pv[2].y_q4, top_out,
+                                   bottom_out, &row);
+        if (r == 3 && direct) {
+            *top_out = *bottom_out = row;
+            return -1;
+        }
+        return r != 0;
+    }
     int32_t top = INT32_MAX, bottom = -1, edges = 0;
     /* no pixel centre (16 i + 8) inside its x extent: nothing to draw */
     int has_centre = 0;
@@ -837,17 +872,22 @@ void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, i
 void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row);
 void shade__tri_switch(const frame *f, tri_rec *t, int32_t row);
 void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_box *b);
+/* a tiny triangle's covered pixels on one row among columns c0..c1 (h: its object and flat
+ * pixel): column, depth and pixel each, at most TINY_CENTRES; how many */
+unsigned shade__tiny_direct(const frame *f, const rec_head *h, const pvert *pv, int32_t c0, int32_t c1, int32_t row,
+                            int16_t *x, uint32_t *z, uint8_t (*px)[3]);
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row);
 
 /* active.c */
 void shade__pool_init(frame *f, uint32_t count);
-void shade__activate_row(frame *f, int32_t row); /* the row's polygons of the drawn list */
+void shade__activate_row(frame *f, int32_t row, uint32_t first, uint32_t end); /* entries first..end - 1 */
 void shade__queue_tri(frame *f, uint16_t i);
 void shade__merge_row(frame *f);
 void shade__retire_ngon(frame *f, uint16_t *link, uint16_t i);
 
 /* span.c */
 void shade__draw_row(frame *f, int32_t row);
+void shade__tiny_direct_row(frame *f, int32_t row, uint32_t first, uint32_t end); /* its one-row tiny triangles */
 void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint8_t out[3]);
 
 /* One step of a DDA down a row. */

@@ -44,7 +44,7 @@ static void single_init(single *one, const frame *f, uint8_t i, objstate *o)
 }
 
 /* Builds polygon p of mesh m as the renderer would (culled, skipped or drawn, clipped) and
- * returns the records it holds and its rows, or 0. */
+ * returns the records it holds and its rows, or 0 (-1: drawn without one, shade__poly_rows). */
 static int32_t polygon_rows(single *one, const shade_mesh *m, uint32_t p, int32_t *top, int32_t *bottom)
 {
     const uint32_t first = shade_mesh_poly_first(m, p), count = shade_mesh_poly_count(m, p);
@@ -60,7 +60,8 @@ static int32_t polygon_rows(single *one, const shade_mesh *m, uint32_t p, int32_
     const int r = shade__build_polygon(&one->g, 0, 0, 0, pv, &n, &clipped);
     if (r == BUILD_CULLED)
         return 0;
-    return shade__poly_rows(&one->g, pv, n, r, top, bottom);
+    /* a triangle mesh's triangle unclipped is one the polygon pass takes straight from the cache */
+    return shade__poly_rows(&one->g, pv, n, r, shade__triangle_mesh(m) && !clipped, top, bottom);
 }
 
 shade_status shade_measure(const shade_scene *s, const shade_target *t, size_t *work_bytes)
@@ -90,7 +91,7 @@ shade_status shade_measure(const shade_scene *s, const shade_target *t, size_t *
                 int32_t top, bottom;
                 const int32_t recs = polygon_rows(&one, m, p, &top, &bottom);
                 drawn += y0 == 0 && recs != 0; /* in the drawn list, counted in the first band */
-                if (recs == 0 || bottom < y0 || top >= y1)
+                if (recs <= 0 || bottom < y0 || top >= y1) /* -1: a tiny one holds no record */
                     continue;
                 delta[(top > y0 ? top : y0) - y0] += recs;
                 delta[(bottom < y1 - 1 ? bottom : y1 - 1) - y0 + 1] -= recs;

@@ -71,8 +71,9 @@ static int check_scene(const shade_scene *s, const shade_target *t)
            c->tan_half_y <= (256 << 16) && c->near >= 16 && c->near <= (256 << 16);
 }
 
-/* One drawable polygon (records recs on rows top..bottom; 0: it draws nothing) into the
- * drawn list and the per-row counts. Entries past the list's room are counted, not kept: the
+/* One drawable polygon (records recs on rows top..bottom; 0: it draws nothing; -1: a tiny
+ * triangle drawn on row top alone, without a record) into the drawn list and the per-row
+ * counts. Entries past the list's room are counted, not kept: the
  * render then stops. */
 static inline __attribute__((always_inline)) void list_drawn(frame *f, uint32_t g, int32_t top, int32_t bottom,
                                                              int32_t recs)
@@ -81,11 +82,16 @@ static inline __attribute__((always_inline)) void list_drawn(frame *f, uint32_t 
         f->st.polygons_skipped++;
         return;
     }
-    f->rec_delta[top] += recs;
-    f->rec_delta[bottom + 1] -= recs;
+    uint32_t key = 2u * (uint32_t)top; /* frame.h, bucket */
+    if (recs > 0) {
+        f->rec_delta[top] += recs;
+        f->rec_delta[bottom + 1] -= recs;
+    } else { /* -1: a tiny triangle on one row, drawn there without a record */
+        key++;
+    }
     if (f->st.polygons_drawn < f->list_room)
-        shade__list_put(f, f->st.polygons_drawn, g, top);
-    f->bucket_start[top]++;
+        shade__list_put(f, f->st.polygons_drawn, g, (int32_t)key);
+    shade__bucket_set(f, key, shade__bucket(f, key) + 1);
     f->st.polygons_drawn++;
 }
 
@@ -102,7 +108,7 @@ static void list_general(frame *f, uint8_t i, uint32_t p)
         f->st.polygons_culled++;
         return;
     }
-    const int32_t recs = shade__poly_rows(f, pv, n, r, &top, &bottom);
+    const int32_t recs = shade__poly_rows(f, pv, n, r, 0, &top, &bottom);
     list_drawn(f, f->obj[i].first_polygon + p, top, bottom, recs);
 }
 
@@ -114,7 +120,8 @@ static void list_general(frame *f, uint8_t i, uint32_t p)
 static __attribute__((noinline)) void polygon_pass(frame *f)
 {
     for (int32_t y = 0; y <= f->h; y++)
-        f->bucket_start[y] = 0, f->rec_delta[y] = 0;
+        f->rec_delta[y] = 0;
+    memset(f->bucket, 0, (f->wide_links ? 4u : 2u) * (2u * f->h + 1u)); /* the keys' counts (frame.h, bucket) */
     const int cull = !(f->s->flags & SHADE_NO_CULL);
     const int32_t cx = 8 * f->w, cy = 8 * f->h;
     for (uint8_t i = 0; i < f->s->object_count; i++) {
@@ -150,9 +157,14 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
                 list_general(f, i, p);
                 continue;
             }
-            int32_t top = 0, bottom = 0, recs = 0;
+            int32_t top = 0, bottom = 0, row = 0, recs = 0;
             if (r == BUILD_DRAW)
-                recs = tri_rows(f, cx + c0->x, cy + c0->y, cx + c1->x, cy + c1->y, cx + c2->x, cy + c2->y, &top, &bottom);
+                recs = tri_rows(f, cx + c0->x, cy + c0->y, cx + c1->x, cy + c1->y, cx + c2->x, cy + c2->y, &top, &bottom,
+                                &row);
+            if (recs == 3) { /* tiny on one row: drawn there straight from the cache, no record */
+                list_drawn(f, first + p, row, row, -1);
+                continue;
+            }
             if (recs == 2) /* tiny, for activation: its bit cleared, its face bit read (frame.h, facing) */
                 bits[p >> 5] &= ~(1u << (p & 31));
             list_drawn(f, first + p, top, bottom, recs != 0);
@@ -308,7 +320,7 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     if (!t->sink)
         return SHADE_OK;
 
-    shade__list_sort(&f, f.st.polygons_drawn, (uint32_t *)f.rec_delta); /* the counts are done with */
+    shade__list_sort(&f, f.st.polygons_drawn, f.rec_delta); /* the counts are done with */
     shade__pool_init(&f, f.st.edges_needed);
     uint8_t bg[12];
     shade_pack_pixel(bg, f.format, s->background[0], s->background[1], s->background[2]);
@@ -323,13 +335,18 @@ shade_status shade_render(const shade_scene *s, const shade_target *t, void *wor
     if (sink->begin_frame && sink->begin_frame(sink->user, f.w, f.h, f.format))
         return SHADE_ERR_SINK;
     clear_row(&f, pattern, 0, f.w);
+    uint32_t next = shade__bucket(&f, 0); /* each key's first entry (frame.h, bucket) */
     for (int32_t y = 0; y < f.h; y++) {
+        const uint32_t first = next, direct = shade__bucket(&f, 2u * (uint32_t)y + 1);
+        next = shade__bucket(&f, 2u * (uint32_t)y + 2);
         f.last_ngon = NIL;
-        if (f.bucket_start[y] != f.bucket_start[y + 1])
-            shade__activate_row(&f, y);
+        if (first != direct)
+            shade__activate_row(&f, y, first, direct);
         if (f.head_new != NIL)
             shade__merge_row(&f);
         shade__draw_row(&f, y);
+        if (direct != next) /* after the row's spans, depth-tested */
+            shade__tiny_direct_row(&f, y, direct, next);
         if (sink->write_row(sink->user, (uint16_t)y, f.row, f.w))
             return SHADE_ERR_SINK;
         clear_row(&f, pattern, 0, f.touch_hi);

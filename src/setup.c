@@ -285,17 +285,21 @@ static inline int64_t bary_q16(int64_t a0, int64_t a1, int64_t a2, uint32_t l1, 
  * barycentric weights, l1 = u / den and l2 = w / den for v1 and v2 in q16: two 32-bit
  * divisions a pixel for all its values (each within 2^-17 of the exact weight, a far smaller
  * error than the output's). */
-void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_box *b)
+/* A tiny triangle's covered pixel centres among columns c0..c1 on rows r0..r1, exactly by the
+ * raster's rules, each shaded from the plane's value at its centre: its row less r0 (dy),
+ * column, depth and pixel, in row order; returns how many. For a tiny_rec's rows and for one
+ * drawn on its one row straight away (shade__tiny_direct) alike. */
+static inline __attribute__((always_inline)) unsigned tiny_pixels(const frame *f, const rec_head *h, const pvert *pv,
+                                                                  int32_t c0, int32_t c1, int32_t r0, int32_t r1,
+                                                                  uint8_t *dy, int16_t *x, uint32_t *z, uint8_t (*px)[3])
 {
     const pvert *v0, *v1, *v2; /* top, middle, bottom */
     tri_sort_y(pv, &v0, &v1, &v2);
-    const int32_t c0 = b->c0, c1 = b->c1, r0 = b->r0, r1 = b->r1; /* copied: no store below can change them */
     const int32_t den = side32(v0, v2, v1->x_q4, v1->y_q4); /* twice the signed area */
     const int short_left = den < 0;
     const uint32_t uden = (uint32_t)(den < 0 ? -den : den);
     const unsigned na = f->nattr;
     unsigned n = 0;
-    t->top = (int16_t)r0;
     /* the edge values' steps a pixel along a row (side32 is linear in px) */
     const int32_t dlng = 16 * (v2->y_q4 - v0->y_q4), dup = 16 * (v1->y_q4 - v0->y_q4), dlow = 16 * (v2->y_q4 - v1->y_q4);
     for (int32_t j = r0; j <= r1; j++) {
@@ -319,15 +323,28 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_b
             int32_t a[MAX_ATTRS]; /* unrolled for up to six: the teapot -0.3 % */
             _Pragma("GCC unroll 6") for (unsigned k = 0; k < na; k++)
                 a[k] = (int32_t)bary_q16(v0->a[k], v1->a[k], v2->a[k], l1, l2);
-            t->z[n] = (uint32_t)bary_q16(v0->z, v1->z, v2->z, l1, l2);
-            t->x[n] = (int16_t)i;
-            t->dy[n] = (uint8_t)(j - r0);
-            shade__tiny_shade(f, &t->h, a, t->px[n]);
+            z[n] = (uint32_t)bary_q16(v0->z, v1->z, v2->z, l1, l2);
+            x[n] = (int16_t)i;
+            dy[n] = (uint8_t)(j - r0);
+            shade__tiny_shade(f, h, a, px[n]);
             n++;
         }
     }
-    t->n = (uint8_t)n;
+    return n;
+}
+
+void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_box *b)
+{
+    t->top = (int16_t)b->r0;
+    t->n = (uint8_t)tiny_pixels(f, &t->h, pv, b->c0, b->c1, b->r0, b->r1, t->dy, t->x, t->z, t->px);
     t->at = 0;
+}
+
+unsigned shade__tiny_direct(const frame *f, const rec_head *h, const pvert *pv, int32_t c0, int32_t c1, int32_t row,
+                            int16_t *x, uint32_t *z, uint8_t (*px)[3])
+{
+    uint8_t dy[TINY_CENTRES];
+    return tiny_pixels(f, h, pv, c0, c1, row, row, dy, x, z, px);
 }
 
 /* One body per mode, as the triangle's (na its attributes, a constant where it is inlined). */

@@ -649,6 +649,72 @@ ALWAYS_INLINE void tiny_row(rowacc *acc, uint8_t *row, uint32_t *zrow, tiny_rec 
     t->at = (uint8_t)k;
 }
 
+/* The tiny triangles whose candidate pixel centres lie on this row alone (the polygon pass
+ * filed them under it: drawn-list entries first..end - 1, frame.h, bucket, tri_rows), drawn after the row's spans straight from the vertex cache, with no
+ * record: each one's pixels found and shaded as a tiny_rec's would be (setup.c, tiny_pixels),
+ * then depth-tested and stored as tiny_row does, with the same counts. */
+ALWAYS_INLINE void tiny_direct_row(frame *f, int32_t y, uint32_t first, uint32_t end, shade_shading mode)
+{
+    rowacc acc = {f->touch_hi, 0, 0, 0, 0};
+    const unsigned bpp = f->bpp;
+    for (uint32_t j = first; j < end; j++) {
+        const uint32_t g = shade__list_get(f, j);
+        uint8_t oi = 0;
+        while (oi + 1 < f->s->object_count && g >= f->obj[oi + 1].first_polygon)
+            oi++;
+        const objstate *o = &f->obj[oi];
+        const uint32_t p = g - o->first_polygon;
+        const shade_mesh *m = f->s->objects[oi].mesh;
+        const uint16_t *idx = m->indices + 3 * p;
+        pvert pv[3];
+        (void)shade__load_triangle(f, o, m, idx, pv, mode); /* in the band: the polygon pass took it so */
+        rec_head h;
+        h.object = oi;
+        if (mode == SHADE_FLAT) {
+            const uint32_t rgb = shade__flat_colour(f, oi, p); /* 0x00RRGGBB */
+            shade_pack_pixel(h.flat_px, f->format, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
+        }
+        /* its candidate columns, as tri_box_of finds them */
+        const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4;
+        const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+        const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+        const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1;
+        int16_t xs[TINY_CENTRES];
+        uint32_t zs[TINY_CENTRES];
+        uint8_t pxs[TINY_CENTRES][3];
+        const unsigned n = shade__tiny_direct(f, &h, pv, a < 0 ? 0 : a, b > f->w - 1 ? f->w - 1 : b, y, xs, zs, pxs);
+        if (n == 0)
+            continue; /* cannot happen: the polygon pass found it covers this row */
+        for (unsigned k = 0; k < n; k++) {
+            const int32_t x = xs[k];
+            const uint32_t old = f->zrow[x];
+            if (zs[k] > old) {
+                acc.tfresh += old == 0;
+                f->zrow[x] = zs[k];
+                for (unsigned c = 0; c < bpp; c++)
+                    f->row[(size_t)x * bpp + c] = pxs[k][c];
+            }
+        }
+        const int32_t hi = xs[n - 1] + 1;
+        acc.hi = hi > acc.hi ? hi : acc.hi;
+        acc.tested += (uint32_t)(hi - xs[0]);
+        acc.spans++;
+    }
+    f->touch_hi = acc.hi;
+    f->st.spans += acc.spans;
+    f->st.span_pixels += acc.tested;
+    f->st.pixels_covered += acc.tfresh;
+}
+
+void shade__tiny_direct_row(frame *f, int32_t y, uint32_t first, uint32_t end)
+{
+    switch (f->s->shading) {
+    case SHADE_FLAT: tiny_direct_row(f, y, first, end, SHADE_FLAT); break;
+    case SHADE_GOURAUD: tiny_direct_row(f, y, first, end, SHADE_GOURAUD); break;
+    default: tiny_direct_row(f, y, first, end, SHADE_PHONG); break;
+    }
+}
+
 /* ---- n-gons ----------------------------------------------------------------------------- */
 
 /* The span between two crossings of an n-gon: per-pixel steps from one reciprocal of its

@@ -21,29 +21,33 @@ static size_t vattr_bytes(shade_shading m)
     return m == SHADE_GOURAUD ? sizeof(uint32_t) : m == SHADE_PHONG ? sizeof(shade_vec3_q14) : 0u;
 }
 
-/* The depth and pixel rows, which the polygon pass's per-row counts share. */
+/* A drawn-list entry during the polygon pass (polygon, key), and after it (polygon); a list
+ * index (frame.h, bucket) is as wide as the second. */
+static size_t entry_bytes(uint32_t polygons) { return wide_links(polygons) ? 8u : 4u; }
+static size_t index_bytes(uint32_t polygons) { return wide_links(polygons) ? 4u : 2u; }
+
+/* The depth and pixel rows, which the polygon pass's per-row counts share (and the list sort's
+ * cursors after them). */
 static size_t rows_bytes(const shade_work_dims *d)
 {
     const size_t rows = align8(sizeof(uint32_t) * d->width) + align8((size_t)shade_format_bytes(d->format) * d->width);
-    const size_t counts = align8(sizeof(int32_t) * (d->height + 1u));
+    const size_t deltas = align8(sizeof(int32_t) * (d->height + 1u));
+    const size_t cursors = align8(index_bytes(d->polygons) * (2u * d->height + 1u)); /* list_sort's */
+    const size_t counts = deltas > cursors ? deltas : cursors;
     return rows > counts ? rows : counts;
 }
 
-/* A drawn-list entry during the polygon pass (polygon, top row), and after it (polygon). */
 /* The facing bits (frame.h): each object's from a word of its own. */
 static size_t facing_bytes(const shade_work_dims *d)
 {
     return align8(sizeof(uint32_t) * (((size_t)d->polygons + 31u * d->objects) / 32u));
 }
 
-static size_t entry_bytes(uint32_t polygons) { return wide_links(polygons) ? 8u : 4u; }
-static size_t index_bytes(uint32_t polygons) { return wide_links(polygons) ? 4u : 2u; }
-
 size_t shade__fixed_bytes(const shade_work_dims *d)
 {
     return align8(sizeof(objstate) * d->objects) + align8(sizeof(vcache) * d->vertices) +
            align8(vattr_bytes(d->shading) * d->vertices) + facing_bytes(d) +
-           align8(sizeof(uint32_t) * (d->height + 1u)) + rows_bytes(d);
+           align8(index_bytes(d->polygons) * (2u * d->height + 1u)) + rows_bytes(d);
 }
 
 size_t shade__list_bytes(const shade_work_dims *d)
@@ -54,7 +58,9 @@ size_t shade__list_bytes(const shade_work_dims *d)
 size_t shade__pool_bytes(const shade_work_dims *d)
 {
     const size_t pass = entry_bytes(d->polygons) * (size_t)d->drawn;
-    const size_t rows = shade__list_bytes(d) + shade__rec_stride(d->shading) * d->edges;
+    /* the packed list, aligned for the records after it; with no records (every drawn polygon
+     * a tiny one on one row: frame.h, bucket_start) it lies within the pass's entries */
+    const size_t rows = d->edges ? shade__list_bytes(d) + shade__rec_stride(d->shading) * d->edges : 0;
     return pass > rows ? pass : rows;
 }
 
@@ -97,8 +103,8 @@ void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_b
     w += align8(vattr_bytes(d->shading) * d->vertices);
     f->facing = (uint32_t *)(void *)w;
     w += facing_bytes(d);
-    f->bucket_start = (uint32_t *)(void *)w;
-    w += align8(sizeof(uint32_t) * (d->height + 1u));
+    f->bucket = w;
+    w += align8(index_bytes(d->polygons) * (2u * d->height + 1u));
     f->zrow = (uint32_t *)(void *)w;
     f->rec_delta = (int32_t *)(void *)w;
     f->row = w + align8(sizeof(uint32_t) * d->width);
@@ -122,22 +128,28 @@ void shade__layout_pool(frame *f, const shade_work_dims *d)
     f->rec_capacity = cap > NIL - 1u ? NIL - 1u : (uint32_t)cap;
 }
 
-/* Sorts the drawn list's n entries by top row in place, from the per-row counts in
- * bucket_start, with `cursor` (h + 1 words) to work in: each row's next free place. Each entry
- * not yet in its row's place is carried along the chain of entries it displaces, each of them
- * put straight into its own row's place, until one belongs where the chain began (a cycle
- * sort by rows, as an American flag sort does it: one pass, one store per entry, no extra
- * memory; the order within a row is not the mesh's, which draws the same pixels). Then packs
- * the entries to their polygons and leaves bucket_start[y] the first entry of row y
- * (bucket_start[h] = n). Written once per entry width. */
+/* Sorts the drawn list's n entries by their key (2 top + direct: frame.h, bucket) in place,
+ * from the per-key counts in the bucket, with `cursor` (2 h + 1 indices) to work in: each
+ * key's next free place. Each entry not yet in its key's place is carried along the chain of
+ * entries it displaces, each of them put straight into its own key's place, until one belongs
+ * where the chain began (a cycle sort by keys, as an American flag sort does it: one pass, one
+ * store per entry, no extra memory; the order within a key is not the mesh's, which draws the
+ * same pixels). Then packs the entries to their polygons and leaves the bucket's k the first
+ * entry of key k (and 2 h's, n). Written once per index width. */
 #define LIST_SORT(T)                                                                              \
     do {                                                                                          \
-        T *e = (T *)(void *)f->list;                                                              \
-        for (uint32_t y = 0; y < (uint32_t)f->h; y++)                                             \
-            for (uint32_t i = cursor[y]; i < f->bucket_start[y + 1]; i = ++cursor[y]) {           \
+        T *e = (T *)(void *)f->list, *bs = (T *)f->bucket, *cur = (T *)cursor;                   \
+        uint32_t sum = 0;                                                                         \
+        for (uint32_t k = 0; k <= 2u * f->h; k++) {                                               \
+            const uint32_t c = bs[k];                                                             \
+            bs[k] = cur[k] = (T)sum;                                                              \
+            sum += c;                                                                             \
+        }                                                                                         \
+        for (uint32_t y = 0; y < 2u * f->h; y++)                                                  \
+            for (uint32_t i = cur[y]; i < bs[y + 1]; i = ++cur[y]) {                              \
                 T g = e[2 * i], b = e[2 * i + 1];                                                 \
                 while (b != y) {                                                                  \
-                    const uint32_t j = cursor[b]++;                                               \
+                    const uint32_t j = cur[b]++;                                                  \
                     const T g2 = e[2 * j], b2 = e[2 * j + 1];                                     \
                     e[2 * j] = g, e[2 * j + 1] = b;                                               \
                     g = g2, b = b2;                                                               \
@@ -148,14 +160,8 @@ void shade__layout_pool(frame *f, const shade_work_dims *d)
             e[i] = e[2 * i];                                                                      \
     } while (0)
 
-void shade__list_sort(frame *f, uint32_t n, uint32_t *cursor)
+void shade__list_sort(frame *f, uint32_t n, void *cursor)
 {
-    uint32_t sum = 0;
-    for (int32_t y = 0; y <= f->h; y++) {
-        const uint32_t c = f->bucket_start[y];
-        f->bucket_start[y] = cursor[y] = sum;
-        sum += c;
-    }
     if (f->wide_links)
         LIST_SORT(uint32_t);
     else

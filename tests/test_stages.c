@@ -889,7 +889,8 @@ static int pixel_written_out(const pvert *p, int32_t i, int32_t j)
 /* A tiny triangle's record (frame.h, tiny_rec) against the coverage written out above and the
  * plane in doubles: the same pixels in row order, depth within a unit and 2^-16 of the
  * vertices' spread (the weights are q16), and each RGB565 field the plane's value rounded,
- * but for values within 2^-10 of a half. */
+ * but for values within 2^-10 of a half. The polygon pass's classification of it (tri_rows),
+ * and each row's pixels drawn straight away (shade__tiny_direct), as the record has them. */
 static void test_tiny_setup(void **state)
 {
     (void)state;
@@ -901,7 +902,7 @@ static void test_tiny_setup(void **state)
     _Alignas(8) uint8_t mem[256];
     tiny_rec *t = (tiny_rec *)(void *)mem;
     assert_true(sizeof(tiny_rec) <= shade__rec_stride(SHADE_GOURAUD) && sizeof(tiny_rec) <= shade__rec_stride(SHADE_FLAT));
-    unsigned tiny = 0, pixels = 0, not_tiny = 0;
+    unsigned tiny = 0, pixels = 0, not_tiny = 0, direct = 0;
     for (int trial = 0; trial < 100000; trial++) {
         pvert p[3];
         const int32_t ox = 16 * rand_in(-2, 320), oy = 16 * rand_in(-2, 240), span = trial % 3 == 0 ? 16 : 48;
@@ -951,9 +952,36 @@ static void test_tiny_setup(void **state)
                 k++, pixels++;
             }
         assert_int_equal(t->n, k);
+        /* the polygon pass's word for it (frame.h, tri_rows): tiny, on one row of candidates or
+         * more, and drawn on that row straight away (shade__tiny_direct) with the record's
+         * pixels exactly */
+        int32_t top, bottom, row = -1;
+        const int32_t kind = tri_rows(&f, p[0].x_q4, p[0].y_q4, p[1].x_q4, p[1].y_q4, p[2].x_q4, p[2].y_q4, &top, &bottom, &row);
+        assert_int_equal(kind, t->n == 0 ? 0 : r0 == r1 ? 3 : 2);
+        if (kind == 3)
+            assert_int_equal(row, r0);
+        direct += kind == 3;
+        for (int32_t j = r0; j <= r1; j++) {
+            int16_t dx[TINY_CENTRES];
+            uint32_t dz[TINY_CENTRES];
+            uint8_t dpx[TINY_CENTRES][3];
+            const unsigned n = shade__tiny_direct(&f, &t->h, p, c0, c1, j, dx, dz, dpx);
+            unsigned m = 0;
+            for (unsigned q = 0; q < t->n; q++) {
+                if (t->top + t->dy[q] != j)
+                    continue;
+                assert_true(m < n);
+                assert_int_equal(dx[m], t->x[q]);
+                assert_int_equal(dz[m], t->z[q]);
+                assert_memory_equal(dpx[m], t->px[q], 2);
+                m++;
+            }
+            assert_int_equal(m, n);
+        }
     }
-    print_message("tiny set-up: %u tiny triangles, %u pixels, %u not tiny\n", tiny, pixels, not_tiny);
-    assert_true(tiny > 10000 && pixels > 10000 && not_tiny > 1000);
+    print_message("tiny set-up: %u tiny triangles (%u on one row, drawn straight away), %u pixels, %u not tiny\n", tiny,
+                  direct, pixels, not_tiny);
+    assert_true(tiny > 10000 && pixels > 10000 && not_tiny > 1000 && direct > 1000);
 }
 
 /* pow_q15 (illum.h) is the plain repeated squaring from the lowest bit, written out here with
