@@ -872,8 +872,9 @@ void shade__pdda_init(pdda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, i
 void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row);
 void shade__tri_switch(const frame *f, tri_rec *t, int32_t row);
 void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_box *b);
-/* a tiny triangle's covered pixels on one row among columns c0..c1 (h: its object and flat
- * pixel): column, depth and pixel each, at most TINY_CENTRES; how many */
+void shade__tiny_direct_row(frame *f, int32_t row, uint32_t first, uint32_t end); /* its one-row tiny triangles */
+/* what it draws of one (h: its object and flat pixel) on a row among columns c0..c1: column,
+ * depth and pixel each, at most TINY_CENTRES; how many (for the tests) */
 unsigned shade__tiny_direct(const frame *f, const rec_head *h, const pvert *pv, int32_t c0, int32_t c1, int32_t row,
                             int16_t *x, uint32_t *z, uint8_t (*px)[3]);
 uint16_t shade__ngon_setup(frame *f, ngon_rec *g, const pvert *pv, unsigned n, int32_t row);
@@ -887,7 +888,6 @@ void shade__retire_ngon(frame *f, uint16_t *link, uint16_t i);
 
 /* span.c */
 void shade__draw_row(frame *f, int32_t row);
-void shade__tiny_direct_row(frame *f, int32_t row, uint32_t first, uint32_t end); /* its one-row tiny triangles */
 void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint8_t out[3]);
 
 /* One step of a DDA down a row. */

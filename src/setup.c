@@ -340,11 +340,81 @@ void shade__tiny_setup(const frame *f, tiny_rec *t, const pvert *pv, const tri_b
     t->at = 0;
 }
 
+
 unsigned shade__tiny_direct(const frame *f, const rec_head *h, const pvert *pv, int32_t c0, int32_t c1, int32_t row,
                             int16_t *x, uint32_t *z, uint8_t (*px)[3])
 {
     uint8_t dy[TINY_CENTRES];
     return tiny_pixels(f, h, pv, c0, c1, row, row, dy, x, z, px);
+}
+
+/* The tiny triangles whose candidate pixel centres lie on this row alone (the polygon pass
+ * filed them under it: drawn-list entries first..end - 1, frame.h, bucket, tri_rows), drawn after the row's spans straight from the vertex cache, with no
+ * record: each one's pixels found and shaded as a tiny_rec's are (tiny_pixels), then
+ * depth-tested and stored as span.c's tiny_row does a record's, with the same counts. Here
+ * rather than in span.c so that tiny_pixels inlines into it. */
+static inline __attribute__((always_inline)) void tiny_direct_row(frame *f, int32_t y, uint32_t first, uint32_t end, shade_shading mode)
+{
+    int32_t hi_all = f->touch_hi;
+    uint32_t spans = 0, tested = 0, fresh = 0;
+    const unsigned bpp = f->bpp;
+    for (uint32_t j = first; j < end; j++) {
+        const uint32_t g = shade__list_get(f, j);
+        uint8_t oi = 0;
+        while (oi + 1 < f->s->object_count && g >= f->obj[oi + 1].first_polygon)
+            oi++;
+        const objstate *o = &f->obj[oi];
+        const uint32_t p = g - o->first_polygon;
+        const shade_mesh *m = f->s->objects[oi].mesh;
+        const uint16_t *idx = m->indices + 3 * p;
+        pvert pv[3];
+        if (!shade__load_triangle(f, o, m, idx, pv, mode))
+            continue; /* cannot happen: the polygon pass took it from the cache band */
+        rec_head h;
+        h.object = oi;
+        if (mode == SHADE_FLAT) {
+            const uint32_t rgb = shade__flat_colour(f, oi, p); /* 0x00RRGGBB */
+            shade_pack_pixel(h.flat_px, f->format, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
+        }
+        /* its candidate columns, as tri_box_of finds them */
+        const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4;
+        const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+        const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+        const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1;
+        int16_t xs[TINY_CENTRES];
+        uint32_t zs[TINY_CENTRES];
+        uint8_t pxs[TINY_CENTRES][3], dy[TINY_CENTRES];
+        const unsigned n = tiny_pixels(f, &h, pv, a < 0 ? 0 : a, b > f->w - 1 ? f->w - 1 : b, y, y, dy, xs, zs, pxs);
+        if (n == 0)
+            continue; /* cannot happen: the polygon pass found it covers this row */
+        for (unsigned k = 0; k < n; k++) {
+            const int32_t x = xs[k];
+            const uint32_t old = f->zrow[x];
+            if (zs[k] > old) {
+                fresh += old == 0;
+                f->zrow[x] = zs[k];
+                for (unsigned c = 0; c < bpp; c++)
+                    f->row[(size_t)x * bpp + c] = pxs[k][c];
+            }
+        }
+        const int32_t hi = xs[n - 1] + 1;
+        hi_all = hi > hi_all ? hi : hi_all;
+        tested += (uint32_t)(hi - xs[0]);
+        spans++;
+    }
+    f->touch_hi = hi_all; /* as span.c's tiny_row counts a tiny record's row */
+    f->st.spans += spans;
+    f->st.span_pixels += tested;
+    f->st.pixels_covered += fresh;
+}
+
+void shade__tiny_direct_row(frame *f, int32_t y, uint32_t first, uint32_t end)
+{
+    switch (f->s->shading) {
+    case SHADE_FLAT: tiny_direct_row(f, y, first, end, SHADE_FLAT); break;
+    case SHADE_GOURAUD: tiny_direct_row(f, y, first, end, SHADE_GOURAUD); break;
+    default: tiny_direct_row(f, y, first, end, SHADE_PHONG); break;
+    }
 }
 
 /* One body per mode, as the triangle's (na its attributes, a constant where it is inlined). */
