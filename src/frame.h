@@ -865,6 +865,18 @@ static inline int shade__tiny_centres(const frame *f, const pvert *pv, tri_box *
     return 1;
 }
 
+/* A Gouraud RGB565 tiny pixel's word from its channels at the centre (q8_16 in the fields'
+ * units): each clamped to its range (a centre's value lies between the vertices' but for the
+ * rounding), half a step added, the integer parts side by side. shade__tiny_shade's, and
+ * setup.c's inline for the common tiny pixel. */
+static inline __attribute__((always_inline)) uint32_t shade__tiny_word565(const frame *f, const int32_t *a)
+{
+    uint32_t c[3];
+    _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++)
+        c[k] = (uint32_t)(a[k] < 0 ? 0 : a[k] > f->chan_max[k] ? f->chan_max[k] : a[k]) + HALF_STEP;
+    return (c[0] >> 16) << 11 | (c[1] >> 16) << 5 | c[2] >> 16;
+}
+
 /* setup.c */
 uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p);
 void shade__dda_init(dda *d, int32_t xa, int32_t ya, int32_t xb, int32_t yb, int32_t row);

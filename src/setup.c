@@ -299,6 +299,7 @@ static inline __attribute__((always_inline)) unsigned tiny_pixels(const frame *f
     const int short_left = den < 0;
     const uint32_t uden = (uint32_t)(den < 0 ? -den : den);
     const unsigned na = f->nattr;
+    const int gouraud565 = na == 3 && f->format == SHADE_RGB565;
     unsigned n = 0;
     /* the edge values' steps a pixel along a row (side32 is linear in px) */
     const int32_t dlng = 16 * (v2->y_q4 - v0->y_q4), dup = 16 * (v1->y_q4 - v0->y_q4), dlow = 16 * (v2->y_q4 - v1->y_q4);
@@ -326,7 +327,13 @@ static inline __attribute__((always_inline)) unsigned tiny_pixels(const frame *f
             z[n] = (uint32_t)bary_q16(v0->z, v1->z, v2->z, l1, l2);
             x[n] = (int16_t)i;
             dy[n] = (uint8_t)(j - r0);
-            shade__tiny_shade(f, h, a, px[n]);
+            if (gouraud565) { /* span.c's shade__tiny_shade for it, inline: the common tiny pixel
+                                 (the teapot's frame -1.0 %) */
+                const uint32_t wd = shade__tiny_word565(f, a); /* most significant byte first */
+                px[n][0] = (uint8_t)(wd >> 8), px[n][1] = (uint8_t)wd;
+            } else {
+                shade__tiny_shade(f, h, a, px[n]);
+            }
             n++;
         }
     }

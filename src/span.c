@@ -609,14 +609,14 @@ void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint
     if (f->s->shading == SHADE_FLAT) {
         memcpy(px, h->flat_px, 3);
     } else if (f->s->shading == SHADE_GOURAUD) {
-        uint32_t c[3]; /* a centre's value lies between the vertices' but for the rounding */
-        UNROLL for (unsigned k = 0; k < 3; k++)
-            c[k] = (uint32_t)(a[k] < 0 ? 0 : a[k] > f->chan_max[k] ? f->chan_max[k] : a[k]) + HALF_STEP;
         if (fmt == SHADE_RGB565) { /* most significant byte first, as store_565 */
-            const uint32_t w = word_565(c[0], c[1], c[2]);
+            const uint32_t w = shade__tiny_word565(f, a);
             out[0] = (uint8_t)(w >> 8), out[1] = (uint8_t)w;
             return;
         }
+        uint32_t c[3]; /* a centre's value lies between the vertices' but for the rounding */
+        UNROLL for (unsigned k = 0; k < 3; k++)
+            c[k] = (uint32_t)(a[k] < 0 ? 0 : a[k] > f->chan_max[k] ? f->chan_max[k] : a[k]) + HALF_STEP;
         put_pixel(px, fmt, c[0], c[1], c[2]);
     } else {
         tiny_phong(f, h, a, px);
