@@ -250,11 +250,11 @@ void shade__tri_setup(const frame *f, tri_rec *t, const pvert *pv, int32_t row)
 void shade__tri_switch(const frame *f, tri_rec *t, int32_t row)
 {
     if (!t->short_left) {
-        shade__pdda_init(&t->right, t->x1, t->y1, t->x2, t->y2, row);
+        TRI_PDDA_INIT(&t->right, t->x1, t->y1, t->x2, t->y2, row);
         return;
     }
     const int32_t p_old = t->left.p, step_old = t->left.step;
-    shade__pdda_init(&t->left, t->x1, t->y1, t->x2, t->y2, row);
+    TRI_PDDA_INIT(&t->left, t->x1, t->y1, t->x2, t->y2, row);
     const uint32_t moved = (uint32_t)(t->left.p - p_old), restep = (uint32_t)(t->left.step - step_old);
     const unsigned nv = TRI_VALS(f->nattr);
     uint32_t *v = t->v;
@@ -400,8 +400,14 @@ static inline __attribute__((always_inline)) void tiny_direct_row(frame *f, int3
             if (zs[k] > old) {
                 fresh += old == 0;
                 f->zrow[x] = zs[k];
-                for (unsigned c = 0; c < bpp; c++)
-                    f->row[(size_t)x * bpp + c] = pxs[k][c];
+                if (bpp == 2) { /* RGB565: one halfword store (the row is 2-aligned: frame.h) */
+                    uint16_t v;
+                    memcpy(&v, pxs[k], 2);
+                    ROW_STORE16(f->row + (size_t)x * 2, v);
+                } else {
+                    for (unsigned c = 0; c < bpp; c++)
+                        f->row[(size_t)x * bpp + c] = pxs[k][c];
+                }
             }
         }
         const int32_t hi = xs[n - 1] + 1;
