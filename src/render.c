@@ -71,6 +71,19 @@ static int check_scene(const shade_scene *s, const shade_target *t)
            c->tan_half_y <= (256 << 16) && c->near >= 16 && c->near <= (256 << 16);
 }
 
+/* The lowest set bit's place in w (w != 0). A Cortex-M0 has no bit count: a de Bruijn
+ * sequence's table, where GCC's builtin would be a library call. */
+static inline unsigned low_bit32(uint32_t w)
+{
+#if defined(__ARM_ARCH_6M__)
+    static const uint8_t place[32] = {0,  1,  28, 2,  29, 14, 24, 3, 30, 22, 20, 15, 25, 17, 4,  8,
+                                      31, 27, 13, 23, 21, 19, 16, 7, 26, 12, 18, 6,  11, 5,  10, 9};
+    return place[((w & (0u - w)) * 0x077CB531u) >> 27];
+#else
+    return (unsigned)__builtin_ctz(w);
+#endif
+}
+
 /* One drawable polygon (records recs on rows top..bottom; 0: it draws nothing; -1: a tiny
  * triangle drawn on row top alone, without a record) into the drawn list and the per-row
  * counts. Entries past the list's room are counted, not kept: the
@@ -135,41 +148,46 @@ static __attribute__((noinline)) void polygon_pass(frame *f)
             continue;
         }
         const vcache *vc = f->vc + f->obj[i].first_vertex;
-        const uint16_t *idx = m->indices;
         uint32_t *const bits = f->facing + f->obj[i].facing_word;
-        const uint32_t *facing = f->obj[i].face_cull ? bits : NULL;
-        if (!facing) /* every face kept (the vertex pass found none ahead), none yet tiny */
+        if (!f->obj[i].face_cull) /* every face kept (the vertex pass found none ahead), none yet tiny */
             for (uint32_t w = 0; w < (m->polygon_count + 31u) / 32u; w++)
                 bits[w] = UINT32_MAX;
-        uint32_t culled = 0;
-        for (uint32_t p = 0; p < m->polygon_count; p++, idx += 3) {
-            if (facing && !(facing[p >> 5] >> (p & 31) & 1)) {
-                culled++; /* found by the vertex pass (vertex.c, face_pass): its vertices unplaced */
-                continue;
+        uint32_t culled = 0, visited = 0;
+        /* the faces the bits keep, a word at a time: one found away by the vertex pass (vertex.c,
+         * face_pass) costs nothing here, its vertices unplaced */
+        const uint32_t words = (m->polygon_count + 31u) / 32u;
+        for (uint32_t wi = 0; wi < words; wi++) {
+            uint32_t word = bits[wi]; /* a copy: a tiny face's bit is cleared below */
+            if (wi + 1 == words && (m->polygon_count & 31u)) /* none past the last face */
+                word &= (1u << (m->polygon_count & 31u)) - 1u;
+            for (; word; word &= word - 1u) {
+                const uint32_t p = 32u * wi + low_bit32(word);
+                const uint16_t *const idx = m->indices + 3 * (size_t)p;
+                visited++;
+                const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
+                const int r = shade__classify_triangle(c0, c1, c2, cull);
+                if (r == BUILD_CULLED) {
+                    culled++;
+                    continue;
+                }
+                if (r == BUILD_GENERAL) {
+                    list_general(f, i, p);
+                    continue;
+                }
+                int32_t top = 0, bottom = 0, row = 0, recs = 0;
+                if (r == BUILD_DRAW)
+                    recs = tri_rows(f, cx + c0->x, cy + c0->y, cx + c1->x, cy + c1->y, cx + c2->x, cy + c2->y, &top,
+                                    &bottom, &row);
+                if (recs == 3) { /* tiny on one row: drawn there straight from the cache, no record */
+                    list_drawn(f, first + p, row, row, -1);
+                    continue;
+                }
+                if (recs == 2) /* tiny, for activation: its bit cleared, its face bit read (frame.h, facing) */
+                    bits[p >> 5] &= ~(1u << (p & 31));
+                list_drawn(f, first + p, top, bottom, recs != 0);
             }
-            const vcache *c0 = &vc[idx[0]], *c1 = &vc[idx[1]], *c2 = &vc[idx[2]];
-            const int r = shade__classify_triangle(c0, c1, c2, cull);
-            if (r == BUILD_CULLED) {
-                culled++;
-                continue;
-            }
-            if (r == BUILD_GENERAL) {
-                list_general(f, i, p);
-                continue;
-            }
-            int32_t top = 0, bottom = 0, row = 0, recs = 0;
-            if (r == BUILD_DRAW)
-                recs = tri_rows(f, cx + c0->x, cy + c0->y, cx + c1->x, cy + c1->y, cx + c2->x, cy + c2->y, &top, &bottom,
-                                &row);
-            if (recs == 3) { /* tiny on one row: drawn there straight from the cache, no record */
-                list_drawn(f, first + p, row, row, -1);
-                continue;
-            }
-            if (recs == 2) /* tiny, for activation: its bit cleared, its face bit read (frame.h, facing) */
-                bits[p >> 5] &= ~(1u << (p & 31));
-            list_drawn(f, first + p, top, bottom, recs != 0);
         }
-        f->st.polygons_culled += culled;
+        f->st.polygons_culled += culled + (m->polygon_count - visited);
     }
     int64_t active = 0;
     for (int32_t y = 0; y < f->h; y++) {
