@@ -4,7 +4,7 @@
 # bound the clipper's stack on a small MCU. Inside Zephyr (zephyr/module.yml) the same sources
 # become a Zephyr library. The Makefile remains the project's own build; this file is for users.
 cmake_minimum_required(VERSION 3.13)
-project(scanshade VERSION 0.4.0 LANGUAGES C)
+project(scanshade VERSION 0.5.0 LANGUAGES C)
 
 set(SCANSHADE_MAX_POLY_VERTS 32 CACHE STRING "the most vertices a polygon may have (3..32)")
 

@@ -124,7 +124,7 @@ static void emit_mesh(FILE *f, const char *name, const shade_mesh *me, int is_st
 static size_t mesh_flash(const shade_mesh *me, int quantise)
 {
     return me->vertex_count * ((quantise ? sizeof(shade_vec3_q15) : sizeof(shade_vec3)) + sizeof(shade_vec3_q14)) +
-           me->polygon_count * sizeof(shade_vec3_q14) +
+           me->polygon_count * (sizeof(shade_vec3_q14) + sizeof(int32_t)) + /* face normals and offsets */
            shade_mesh_poly_first(me, me->polygon_count) * 2u + (uniform_poly_size(me) ? 0 : (me->polygon_count + 1u) * 4u);
 }
 
@@ -312,10 +312,11 @@ int cmd_mesh2c(int argc, char **argv)
     }
     const uint32_t starts = uniform_poly_size(me) ? 0 : (me->polygon_count + 1u) * 4u;
     fprintf(stderr, "mesh2c: %s -> %s: %u vertices, %u polygons, %zu bytes of const data "
-            "(positions %zu, normals %zu, indices %u, polygon starts %u)\n", o.model, o.out ? o.out : "stdout",
-            me->vertex_count, me->polygon_count, flash,
+            "(positions %zu, normals %zu, face normals and offsets %zu, indices %u, polygon starts %u)\n", o.model,
+            o.out ? o.out : "stdout", me->vertex_count, me->polygon_count, flash,
             me->vertex_count * (o.quantise ? sizeof(shade_vec3_q15) : sizeof(shade_vec3)),
-            me->vertex_count * sizeof(shade_vec3_q14), nidx * 2u, starts);
+            me->vertex_count * sizeof(shade_vec3_q14), me->polygon_count * (sizeof(shade_vec3_q14) + sizeof(int32_t)),
+            nidx * 2u, starts);
     shapes_free(&m);
     return 0;
 }

@@ -72,8 +72,8 @@
  *             _st7789_240x320, _ssd0323, _ssd1306
  *   dither.h  rows to GRAY4, MONO1 or RGB565, dithered or not: shade_dither_init (a sink
  *             between the renderer and a panel), shade_dither_row, shade_dither_err_count
- *   mesh.h    shade_mesh_check, shade_face_normal, shade_vertex_normals, shade_mesh_poly_first,
- *             shade_mesh_poly_count
+ *   mesh.h    shade_mesh_check, shade_face_normal, shade_face_normals, shade_face_offsets,
+ *             shade_vertex_normals, shade_mesh_poly_first, shade_mesh_poly_count
  *   geom.h    shade_look_at, shade_mat3_identity, shade_mat3_mul, shade_mat3_apply,
  *             shade_mat3_rotate, shade_transform_identity, shade_transform_compose,
  *             shade_transform_point
@@ -93,7 +93,7 @@
 #define SCANSHADE_H
 
 #define SHADE_VERSION_MAJOR 0
-#define SHADE_VERSION_MINOR 4
+#define SHADE_VERSION_MINOR 5
 #define SHADE_VERSION_PATCH 0
 
 #include "scanshade/dither.h"
