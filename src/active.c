@@ -79,9 +79,7 @@ static inline __attribute__((always_inline)) void queue_tri(frame *f, rec_head *
  * colour without a test of the mode for each. */
 static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g, int32_t row, shade_shading mode)
 {
-    uint8_t oi = 0;
-    while (oi + 1 < f->s->object_count && g >= f->obj[oi + 1].first_polygon)
-        oi++;
+    const uint8_t oi = shade__object_of(f, g);
     const uint32_t p = g - f->obj[oi].first_polygon;
     /* Assembled again rather than kept from the polygon pass: the cache holds everything a
      * triangle needs, and keeping set-up for every polygon would cost far more memory. */

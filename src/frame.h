@@ -453,6 +453,15 @@ static inline void shade__bucket_set(frame *f, uint32_t k, uint32_t v)
         ((uint16_t *)f->bucket)[k] = (uint16_t)v;
 }
 
+/* The object that drawn polygon g (numbered across the scene's objects) belongs to. */
+static inline uint8_t shade__object_of(const frame *f, uint32_t g)
+{
+    uint8_t oi = 0;
+    while (oi + 1 < f->s->object_count && g >= f->obj[oi + 1].first_polygon)
+        oi++;
+    return oi;
+}
+
 /* The polygon of sorted entry i. */
 static inline uint32_t shade__list_get(const frame *f, uint32_t i)
 {

@@ -367,9 +367,7 @@ static inline __attribute__((always_inline)) void tiny_direct_row(frame *f, int3
     const unsigned bpp = f->bpp;
     for (uint32_t j = first; j < end; j++) {
         const uint32_t g = shade__list_get(f, j);
-        uint8_t oi = 0;
-        while (oi + 1 < f->s->object_count && g >= f->obj[oi + 1].first_polygon)
-            oi++;
+        const uint8_t oi = shade__object_of(f, g);
         const objstate *o = &f->obj[oi];
         const uint32_t p = g - o->first_polygon;
         const shade_mesh *m = f->s->objects[oi].mesh;
