@@ -755,20 +755,27 @@ static inline int tri_box_small(const tri_box *b)
     return b->wx < 16 * TINY_EXTENT && b->wy < 16 * TINY_EXTENT;
 }
 
-static inline int tri_box_of(const frame *f, int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2,
-                             tri_box *b)
+/* A triangle's candidate columns c0..c1 within the frame (screen x in q28_4), and its x extent. */
+static inline int32_t tri_cols(const frame *f, int32_t x0, int32_t x1, int32_t x2, int32_t *c0, int32_t *c1)
 {
     const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
     const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
     const int32_t a = ceil16(minx - 8), c = ceil16(maxx - 8) - 1;
-    b->c0 = a < 0 ? 0 : a, b->c1 = c > f->w - 1 ? f->w - 1 : c;
+    *c0 = a < 0 ? 0 : a, *c1 = c > f->w - 1 ? f->w - 1 : c;
+    return maxx - minx;
+}
+
+static inline int tri_box_of(const frame *f, int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2,
+                             tri_box *b)
+{
+    const int32_t wx = tri_cols(f, x0, x1, x2, &b->c0, &b->c1);
     if (b->c0 > b->c1)
         return 0;
     const int32_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
     const int32_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
     const int32_t r = first_row(miny), d = last_row(maxy);
     b->r0 = r < 0 ? 0 : r, b->r1 = d > f->h - 1 ? f->h - 1 : d;
-    b->wx = maxx - minx, b->wy = maxy - miny;
+    b->wx = wx, b->wy = maxy - miny;
     return 1;
 }
 
@@ -874,16 +881,42 @@ static inline int shade__tiny_centres(const frame *f, const pvert *pv, tri_box *
     return 1;
 }
 
-/* A Gouraud RGB565 tiny pixel's word from its channels at the centre (q8_16 in the fields'
- * units): each clamped to its range (a centre's value lies between the vertices' but for the
- * rounding), half a step added, the integer parts side by side. shade__tiny_shade's, and
- * setup.c's inline for the common tiny pixel. */
+/* A Gouraud tiny pixel's channels from their values at the centre (q8_16): each clamped to
+ * its range (a centre's value lies between the vertices' but for the rounding), half a step
+ * added; and an RGB565 one's word from them (in the fields' units), the integer parts side by
+ * side. shade__tiny_shade's, and setup.c's inline for the common tiny pixel. */
+static inline __attribute__((always_inline)) void shade__tiny_channels(const frame *f, const int32_t *a, uint32_t c[3])
+{
+    _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++)
+        c[k] = (uint32_t)(a[k] < 0 ? 0 : a[k] > f->chan_max[k] ? f->chan_max[k] : a[k]) + HALF_STEP;
+}
+
 static inline __attribute__((always_inline)) uint32_t shade__tiny_word565(const frame *f, const int32_t *a)
 {
     uint32_t c[3];
-    _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++)
-        c[k] = (uint32_t)(a[k] < 0 ? 0 : a[k] > f->chan_max[k] ? f->chan_max[k] : a[k]) + HALF_STEP;
+    shade__tiny_channels(f, a, c);
     return (c[0] >> 16) << 11 | (c[1] >> 16) << 5 | c[2] >> 16;
+}
+
+/* One tiny-triangle pixel into the rows at column x, depth-tested (its depth z, its pixel px as
+ * setup.c's tiny_pixels gives them); 1 when it covered a pixel nothing had. For a tiny record's
+ * row (span.c, tiny_row) and a one-row tiny triangle (setup.c) alike. */
+static inline __attribute__((always_inline)) uint32_t shade__tiny_put(uint8_t *row, uint32_t *zrow, unsigned bpp,
+                                                                    int32_t x, uint32_t z, const uint8_t px[3])
+{
+    const uint32_t old = zrow[x];
+    if (z <= old)
+        return 0;
+    zrow[x] = z;
+    if (bpp == 2) { /* RGB565: one halfword store (the row is 2-aligned) */
+        uint16_t v;
+        memcpy(&v, px, 2);
+        ROW_STORE16(row + (size_t)x * 2, v);
+    } else {
+        for (unsigned c = 0; c < bpp; c++)
+            row[(size_t)x * bpp + c] = px[c];
+    }
+    return old == 0;
 }
 
 /* setup.c */

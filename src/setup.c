@@ -356,10 +356,11 @@ unsigned shade__tiny_direct(const frame *f, const rec_head *h, const pvert *pv, 
 }
 
 /* The tiny triangles whose candidate pixel centres lie on this row alone (the polygon pass
- * filed them under it: drawn-list entries first..end - 1, frame.h, bucket, tri_rows), drawn after the row's spans straight from the vertex cache, with no
- * record: each one's pixels found and shaded as a tiny_rec's are (tiny_pixels), then
- * depth-tested and stored as span.c's tiny_row does a record's, with the same counts. Here
- * rather than in span.c so that tiny_pixels inlines into it. */
+ * filed them under it: drawn-list entries first..end - 1, frame.h, bucket, tri_rows), drawn
+ * after the row's spans straight from the vertex cache, with no record: each one's pixels
+ * found and shaded as a tiny_rec's are (tiny_pixels), then stored as span.c's tiny_row stores
+ * a record's (shade__tiny_put), with the same counts. Here rather than in span.c so that
+ * tiny_pixels inlines into it. */
 static inline __attribute__((always_inline)) void tiny_direct_row(frame *f, int32_t y, uint32_t first, uint32_t end, shade_shading mode)
 {
     int32_t hi_all = f->touch_hi;
@@ -381,33 +382,16 @@ static inline __attribute__((always_inline)) void tiny_direct_row(frame *f, int3
             const uint32_t rgb = shade__flat_colour(f, oi, p); /* 0x00RRGGBB */
             shade_pack_pixel(h.flat_px, f->format, rgb >> 16, (rgb >> 8) & 0xFFu, rgb & 0xFFu);
         }
-        /* its candidate columns, as tri_box_of finds them */
-        const int32_t x0 = pv[0].x_q4, x1 = pv[1].x_q4, x2 = pv[2].x_q4;
-        const int32_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
-        const int32_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
-        const int32_t a = ceil16(minx - 8), b = ceil16(maxx - 8) - 1;
+        int32_t c0, c1; /* its candidate columns (the polygon pass found them on this row alone) */
+        (void)tri_cols(f, pv[0].x_q4, pv[1].x_q4, pv[2].x_q4, &c0, &c1);
         int16_t xs[TINY_CENTRES];
         uint32_t zs[TINY_CENTRES];
         uint8_t pxs[TINY_CENTRES][3], dy[TINY_CENTRES];
-        const unsigned n = tiny_pixels(f, &h, pv, a < 0 ? 0 : a, b > f->w - 1 ? f->w - 1 : b, y, y, dy, xs, zs, pxs);
+        const unsigned n = tiny_pixels(f, &h, pv, c0, c1, y, y, dy, xs, zs, pxs);
         if (n == 0)
             continue; /* cannot happen: the polygon pass found it covers this row */
-        for (unsigned k = 0; k < n; k++) {
-            const int32_t x = xs[k];
-            const uint32_t old = f->zrow[x];
-            if (zs[k] > old) {
-                fresh += old == 0;
-                f->zrow[x] = zs[k];
-                if (bpp == 2) { /* RGB565: one halfword store (the row is 2-aligned: frame.h) */
-                    uint16_t v;
-                    memcpy(&v, pxs[k], 2);
-                    ROW_STORE16(f->row + (size_t)x * 2, v);
-                } else {
-                    for (unsigned c = 0; c < bpp; c++)
-                        f->row[(size_t)x * bpp + c] = pxs[k][c];
-                }
-            }
-        }
+        for (unsigned k = 0; k < n; k++)
+            fresh += shade__tiny_put(f->row, f->zrow, bpp, xs[k], zs[k], pxs[k]);
         const int32_t hi = xs[n - 1] + 1;
         hi_all = hi > hi_all ? hi : hi_all;
         tested += (uint32_t)(hi - xs[0]);

@@ -614,9 +614,8 @@ void shade__tiny_shade(const frame *f, const rec_head *h, const int32_t *a, uint
             out[0] = (uint8_t)(w >> 8), out[1] = (uint8_t)w;
             return;
         }
-        uint32_t c[3]; /* a centre's value lies between the vertices' but for the rounding */
-        UNROLL for (unsigned k = 0; k < 3; k++)
-            c[k] = (uint32_t)(a[k] < 0 ? 0 : a[k] > f->chan_max[k] ? f->chan_max[k] : a[k]) + HALF_STEP;
+        uint32_t c[3];
+        shade__tiny_channels(f, a, c);
         put_pixel(px, fmt, c[0], c[1], c[2]);
     } else {
         tiny_phong(f, h, a, px);
@@ -632,16 +631,8 @@ ALWAYS_INLINE void tiny_row(rowacc *acc, uint8_t *row, uint32_t *zrow, tiny_rec 
     if (k >= t->n || t->dy[k] != dy)
         return; /* no centre of this row is covered */
     const int32_t lo = t->x[k];
-    for (; k < t->n && t->dy[k] == dy; k++) {
-        const int32_t x = t->x[k];
-        const uint32_t old = zrow[x];
-        if (t->z[k] > old) {
-            acc->tfresh += old == 0;
-            zrow[x] = t->z[k];
-            for (unsigned b = 0; b < bpp; b++)
-                row[(size_t)x * bpp + b] = t->px[k][b];
-        }
-    }
+    for (; k < t->n && t->dy[k] == dy; k++)
+        acc->tfresh += shade__tiny_put(row, zrow, bpp, t->x[k], t->z[k], t->px[k]);
     const int32_t hi = t->x[k - 1] + 1;
     acc->hi = hi > acc->hi ? hi : acc->hi;
     acc->tested += (uint32_t)(hi - lo);

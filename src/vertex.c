@@ -220,7 +220,7 @@ void shade__object_setup(frame *f)
         o->facing_word = wbase;
         vbase += ob->mesh->vertex_count;
         pbase += ob->mesh->polygon_count;
-        wbase += (ob->mesh->polygon_count + 31u) / 32u; /* work.c, facing_words */
+        wbase += (ob->mesh->polygon_count + 31u) / 32u; /* a word of its own (work.c, facing_bytes) */
     }
 }
 
@@ -453,6 +453,22 @@ static void face_pass(frame *f, const objstate *o, const shade_mesh *m)
     }
 }
 
+/* Every vertex of mesh m into the cache from c on, or only the needed ones (face_pass); one
+ * copy for each (needed a constant) and for each kind of position, the branch out of the loop. */
+PER_VERTEX void place_vertices(const frame *f, const objstate *o, const shade_mesh *m, vcache *c, int needed)
+{
+    if (m->positions) /* q16 positions, or a quantised mesh's */
+        for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
+            if (!needed || c->y == VC_NEEDED_Y)
+                vertex_place(f, o, m->positions[v], c);
+        }
+    else
+        for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
+            if (!needed || c->y == VC_NEEDED_Y)
+                vertex_place(f, o, shade__mesh_point(m, v), c);
+        }
+}
+
 void shade__vertex_pass(frame *f)
 {
     const shade_scene *s = f->s;
@@ -463,22 +479,9 @@ void shade__vertex_pass(frame *f)
         vcache *c = &f->vc[o->first_vertex];
         if (o->face_cull && shade__triangle_mesh(m)) { /* only the vertices some face needs */
             face_pass(f, o, m);
-            if (m->positions)
-                for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
-                    if (c->y == VC_NEEDED_Y)
-                        vertex_place(f, o, m->positions[v], c);
-                }
-            else
-                for (uint32_t v = 0; v < m->vertex_count; v++, c++) {
-                    if (c->y == VC_NEEDED_Y)
-                        vertex_place(f, o, shade__mesh_point(m, v), c);
-                }
-        } else if (m->positions) { /* the branch out of the loop: q16 positions, or a quantised mesh's */
-            for (uint32_t v = 0; v < m->vertex_count; v++, c++)
-                vertex_place(f, o, m->positions[v], c);
+            place_vertices(f, o, m, c, 1);
         } else {
-            for (uint32_t v = 0; v < m->vertex_count; v++, c++)
-                vertex_place(f, o, shade__mesh_point(m, v), c);
+            place_vertices(f, o, m, c, 0);
         }
         total += m->vertex_count;
     }

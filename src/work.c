@@ -1,12 +1,13 @@
 /* work.c - the work area: what it holds, how big it is, where each part lies.
  *
  * In order: the objects' per-frame state; the vertex cache (6 bytes a vertex, and 4 more for
- * Gouraud's colour or 6 for Phong's normal: frame.h); a bit a polygon (frame.h, facing); the row starts of the drawn list (one
- * per row and one for its end); the depth row and the pixel row, which during the polygon
- * pass hold its per-row record counts instead (frame.h, rec_delta); and the pool. The pool
- * holds the drawn list, then the active records. The drawn list is filled in the polygon pass
- * with each drawn polygon and its top row, 4 bytes (8 for 65535 polygons or more), then sorted
- * by row and packed to the polygon alone, 2 bytes (4), so that the records start after it: a
+ * Gouraud's colour or 6 for Phong's normal: frame.h); a bit a polygon (frame.h, facing); the
+ * starts of the drawn list's keys, two a row and one for its end (frame.h, bucket); the depth
+ * row and the pixel row, which during the polygon pass hold its per-row record counts instead
+ * (frame.h, rec_delta); and the pool. The pool holds the drawn list, then the active records.
+ * The drawn list is filled in the polygon pass with each drawn polygon and its key, 4 bytes (8
+ * for 65535 polygons or more), then sorted by key and packed to the polygon alone, 2 bytes
+ * (4), so that the records start after it: a
  * polygon that is culled or covers no pixel costs nothing here (about half of a closed mesh).
  */
 #include "frame.h"
@@ -26,13 +27,19 @@ static size_t vattr_bytes(shade_shading m)
 static size_t entry_bytes(uint32_t polygons) { return wide_links(polygons) ? 8u : 4u; }
 static size_t index_bytes(uint32_t polygons) { return wide_links(polygons) ? 4u : 2u; }
 
+/* The drawn list's key starts (frame.h, bucket): two a row and one for the end, list indices. */
+static size_t bucket_bytes(const shade_work_dims *d)
+{
+    return align8(index_bytes(d->polygons) * (2u * d->height + 1u));
+}
+
 /* The depth and pixel rows, which the polygon pass's per-row counts share (and the list sort's
  * cursors after them). */
 static size_t rows_bytes(const shade_work_dims *d)
 {
     const size_t rows = align8(sizeof(uint32_t) * d->width) + align8((size_t)shade_format_bytes(d->format) * d->width);
     const size_t deltas = align8(sizeof(int32_t) * (d->height + 1u));
-    const size_t cursors = align8(index_bytes(d->polygons) * (2u * d->height + 1u)); /* list_sort's */
+    const size_t cursors = bucket_bytes(d); /* list_sort's, one a key */
     const size_t counts = deltas > cursors ? deltas : cursors;
     return rows > counts ? rows : counts;
 }
@@ -47,7 +54,7 @@ size_t shade__fixed_bytes(const shade_work_dims *d)
 {
     return align8(sizeof(objstate) * d->objects) + align8(sizeof(vcache) * d->vertices) +
            align8(vattr_bytes(d->shading) * d->vertices) + facing_bytes(d) +
-           align8(index_bytes(d->polygons) * (2u * d->height + 1u)) + rows_bytes(d);
+           bucket_bytes(d) + rows_bytes(d);
 }
 
 size_t shade__list_bytes(const shade_work_dims *d)
@@ -59,7 +66,7 @@ size_t shade__pool_bytes(const shade_work_dims *d)
 {
     const size_t pass = entry_bytes(d->polygons) * (size_t)d->drawn;
     /* the packed list, aligned for the records after it; with no records (every drawn polygon
-     * a tiny one on one row: frame.h, bucket_start) it lies within the pass's entries */
+     * a tiny one on one row: frame.h, bucket) it lies within the pass's entries */
     const size_t rows = d->edges ? shade__list_bytes(d) + shade__rec_stride(d->shading) * d->edges : 0;
     return pass > rows ? pass : rows;
 }
@@ -104,7 +111,7 @@ void shade__layout(frame *f, const shade_work_dims *d, void *work, size_t work_b
     f->facing = (uint32_t *)(void *)w;
     w += facing_bytes(d);
     f->bucket = w;
-    w += align8(index_bytes(d->polygons) * (2u * d->height + 1u));
+    w += bucket_bytes(d);
     f->zrow = (uint32_t *)(void *)w;
     f->rec_delta = (int32_t *)(void *)w;
     f->row = w + align8(sizeof(uint32_t) * d->width);
