@@ -570,6 +570,10 @@ int main(int argc, char **argv)
         size_t a, b;
         return render_frames((shade_shading)atoi(argv[2]), atoi(argv[3]), &st, &a, &b) ? 1 : 0;
     }
+    if (argc == 2 && strcmp(argv[1], "--cost-model") == 0) { /* that alone, for measuring a change */
+        cost_model(argv[0]);
+        return 0;
+    }
     printf("bench: scene reference-sphere-16x32 (561 vertices, 960 triangles), 320x240 RGB565\n");
     static const char *const name4[4] = {"flat", "gouraud", "phong", "phong_specular"};
     static const int target_px[4] = {30, 40, 150, 180};

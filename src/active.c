@@ -26,12 +26,13 @@ LEFT_OF_INLINE int left_of(const tri_rec *a, const tri_rec *b)
     const pdda *l = &a->left, *r = &b->left;
     if (l->p != r->p)
         return l->p < r->p;
-    const uint64_t fl = recip_umul(l->e + 1, r->den), fr = recip_umul(r->e + 1, l->den);
+    const uint32_t ld = pdda_den(l), rd = pdda_den(r);
+    const uint64_t fl = recip_umul(pdda_e(l) + 1, rd), fr = recip_umul(pdda_e(r) + 1, ld);
     if (fl != fr)
         return fl < fr;
     /* slopes: (step den + estep) / den is 16 dx / den, so |step den + estep| < 2^23 */
-    const int32_t sl = l->step * (int32_t)l->den + (int32_t)l->estep, sr = r->step * (int32_t)r->den + (int32_t)r->estep;
-    return recip_smul(sl, (int32_t)r->den) < recip_smul(sr, (int32_t)l->den); /* den < 2^20 */
+    const int32_t sl = l->step * (int32_t)ld + (int32_t)l->estep, sr = r->step * (int32_t)rd + (int32_t)r->estep;
+    return recip_smul(sl, (int32_t)rd) < recip_smul(sr, (int32_t)ld); /* den < 2^20 */
 }
 
 /* The n-gons' search gives up after SORT_STEPS records: a long list would cost more to search

@@ -28,6 +28,7 @@
 #include "recip.h"
 #include "scanshade/render.h"
 
+#include <stddef.h> /* offsetof */
 #include <string.h> /* memcpy, where the compiler has no may_alias */
 
 #define MAX_ATTRS 6
@@ -156,13 +157,38 @@ typedef struct dda {
  * edge's crossing of a row, ceil((x - 8) / 16), which is where a left edge starts its span and
  * a right edge ends it (the top-left rule's horizontal half). With x = xa + dx off / dy it is
  * (N + den - 1) / den rounded down, N = (xa - 8) dy + dx off and den = 16 dy, kept exactly as
- * p + e / den and stepped like the dda, so a span's bounds cost nothing per row. */
+ * p + e / den and stepped like the dda, so a span's bounds cost nothing per row.
+ *
+ * The remainder is kept biased, u = e + 2^32 - den, in [2^32 - den, 2^32): then e + estep
+ * reaches den exactly when u + estep passes 2^32, so with u below p in one 64-bit number
+ * (u, p as two words, low first) and estep below step in another, one 64-bit add steps the
+ * pixel and the remainder and carries the extra pixel itself; only the remainder's wrap needs
+ * the bias added back, which cannot carry (pdda_step). Callgrind, the sphere's frames: flat
+ * 948,227 -> 896,461 instructions, Gouraud 1,391,574 -> 1,355,421 (the cost model's s 121.5
+ * -> 113.2), the teapot's 3,879,699 -> 3,874,026; QEMU -icount: every board's within 0.4 %,
+ * the an385's Gouraud 94.9 -> 94.8 instructions a covered pixel; the frames byte for byte the
+ * same. */
 typedef struct pdda {
+    uint32_t u;          /* the remainder e in [0, den), biased: e + bias */
     int32_t p;           /* the pixel */
+    uint32_t estep;      /* the remainder's step, in [0, den) */
     int32_t step;        /* floor of the step per row, pixels */
-    uint32_t e, estep;   /* remainders, in [0, den) */
-    uint32_t den;        /* 16 dy, > 0 */
+    uint32_t bias;       /* 2^32 - den, den = 16 dy > 0 */
 } pdda;
+
+_Static_assert(offsetof(pdda, p) == offsetof(pdda, u) + 4 && offsetof(pdda, step) == offsetof(pdda, estep) + 4,
+               "a pdda's word pairs adjacent, for pdda_step_wide");
+
+/* A pdda's remainder e, in [0, den), and den. */
+static inline uint32_t pdda_e(const pdda *d) { return d->u - d->bias; }
+static inline uint32_t pdda_den(const pdda *d) { return 0u - d->bias; }
+
+/* Its pixel and remainder from p and e (in [0, den), den = 0 - bias set). */
+static inline void pdda_set(pdda *d, int32_t p, uint32_t e)
+{
+    d->p = p;
+    d->u = e + d->bias;
+}
 
 /* An active record: a triangle, a tiny triangle, an n-gon's header, or one edge of an n-gon. */
 enum { REC_TRI = 1, REC_NGON = 2, REC_NEDGE = 3, REC_TINY = 4 };
@@ -956,7 +982,7 @@ static inline void dda_step(dda *d)
 }
 
 /* A pdda's first pixel for a row whose centre lies off (in [0, 16)) below the edge's top
- * (xa - 8 = 16 qa + ra), from its step (d->step, d->estep, d->den set) instead of a second
+ * (xa - 8 = 16 qa + ra), from its step (d->step, d->estep, d->bias set) instead of a second
  * division. estep = 16 dx - den step is 16 r with r = dx - dy step in [0, dy); with
  * step off = 16 a + b (b in [0, 16)), N = ra dy + dx off + den - 1 = a den + R for
  * R = (b + ra + 16) dy + r off - 1, which lies in [0, 4 den): a few subtractions find the
@@ -966,25 +992,54 @@ static inline void pdda_first_by_step(pdda *d, int32_t qa, int32_t ra, int32_t d
 {
     const int32_t so = d->step * off;
     int32_t p = qa + shade_asr(so, 4);
+    const uint32_t den = pdda_den(d);
     uint32_t e = (uint32_t)(((so & 15) + ra + 16) * dy + (int32_t)(d->estep >> 4) * off - 1);
-    while (e >= d->den)
-        e -= d->den, p++;
-    d->p = p;
-    d->e = e;
+    while (e >= den)
+        e -= den, p++;
+    pdda_set(d, p, e);
 }
 
 /* One step down a row; 1 when the remainder carried (the pixel moved one more than the floor
- * step), for a left edge's values to move with it. */
-static inline int pdda_step(pdda *d)
+ * step), for a left edge's values to move with it. u + estep lies in [2^32 - den, 2^32 + den):
+ * past 2^32 the pixel takes the carry, and the low word, now e + estep - den in [0, den) (so
+ * below estep, which it is not otherwise: 2^32 - den > estep), takes the bias back without
+ * another. In words, for a Cortex-M (an M0's 64-bit add and compare cost more than this), and
+ * on a little-endian host with each pair of words as one number: one add steps both. */
+static inline int pdda_step_words(pdda *d)
 {
     d->p += d->step;
-    d->e += d->estep;
-    if (d->e >= d->den) {
-        d->e -= d->den;
+    const uint32_t u = d->u + d->estep;
+    if (u < d->estep) {
+        d->u = u + d->bias;
         d->p++;
         return 1;
     }
+    d->u = u;
     return 0;
+}
+
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+static inline int pdda_step_wide(pdda *d)
+{
+    uint64_t x, s;
+    memcpy(&x, &d->u, 8); /* u, then p */
+    memcpy(&s, &d->estep, 8);
+    x += s;
+    const int carry = (uint32_t)x < d->estep;
+    if (carry)
+        x += d->bias;
+    memcpy(&d->u, &x, 8);
+    return carry;
+}
+#endif
+
+static inline int pdda_step(pdda *d)
+{
+#if !defined(__arm__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    return pdda_step_wide(d);
+#else
+    return pdda_step_words(d);
+#endif
 }
 
 /* The first pixel whose centre is at or right of the crossing: ceil((x - 8) / 16). A left

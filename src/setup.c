@@ -73,20 +73,18 @@ static inline __attribute__((always_inline)) void pdda_init(pdda *d, int32_t xa,
     floor_div32(16 * dx, den, &q, &r);
     d->step = q;
     d->estep = (uint32_t)r;
-    d->den = (uint32_t)den;
+    d->bias = 0u - (uint32_t)den;
     if (off < 16) { /* ra dy < 2^22 and |dx off| < 2^23 for any coordinates on the guard band */
 #if defined(__ARM_ARCH_6M__)
         pdda_first_by_step(d, qa, ra, dy, off);
 #else /* a divide instruction is cheaper than the steps */
         floor_div32(ra * dy + dx * off + den - 1, den, &q, &r);
-        d->p = qa + q;
-        d->e = (uint32_t)r;
+        pdda_set(d, qa + q, (uint32_t)r);
 #endif
     } else {
         int64_t q64, r64;
         floor_div64((int64_t)ra * dy + (int64_t)dx * off + den - 1, den, &q64, &r64);
-        d->p = (int32_t)(qa + q64);
-        d->e = (uint32_t)r64;
+        pdda_set(d, (int32_t)(qa + q64), (uint32_t)r64);
     }
 }
 

@@ -29,7 +29,8 @@ static int64_t floor_div(int64_t n, int64_t d) /* d > 0 */
 }
 
 /* x of an edge at row r's centre is x0 + dx (16 r + 8 - y0) / dy; the DDA must hold it exactly
- * as xq + rem / dy, and its first pixel must be the least i with 16 i + 8 >= x. */
+ * as xq + rem / dy, and its first pixel must be the least i with 16 i + 8 >= x. The pixel form
+ * steps both ways (frame.h, pdda_step): the host's 64-bit add and a Cortex-M's words. */
 static void test_dda_exact(void **state)
 {
     (void)state;
@@ -44,9 +45,10 @@ static void test_dda_exact(void **state)
             continue;
         const int32_t start = trial % 3 == 0 ? r0 + (r1 - r0) / 2 : r0; /* also from mid-edge */
         dda d;
-        pdda pd;
+        pdda pd, pw; /* pw steps in words, as a Cortex-M does (frame.h, pdda_step) */
         shade__dda_init(&d, x0, y0, x1, y1, start);
         shade__pdda_init(&pd, x0, y0, x1, y1, start);
+        pw = pd;
         for (int32_t r = start; r <= r1; r++, rows_checked++) {
             const int64_t num = (int64_t)x0 * dy + (int64_t)dx * (16 * r + 8 - y0); /* x * dy */
             assert_true(d.rem < d.dy);
@@ -55,10 +57,15 @@ static void test_dda_exact(void **state)
             assert_int_equal(dda_pixel(&d), want);
             /* the pixel form: p den + e = (x - 8) dy + den - 1 with den = 16 dy, e in [0, den) */
             assert_int_equal(pd.p, want);
-            assert_true(pd.den == 16u * (uint32_t)dy && pd.e < pd.den);
-            assert_true((int64_t)pd.p * pd.den + pd.e == num - 8 * (int64_t)dy + 16 * (int64_t)dy - 1);
+            const uint32_t pden = pdda_den(&pd), pe = pdda_e(&pd);
+            assert_true(pden == 16u * (uint32_t)dy && pe < pden);
+            assert_true((int64_t)pd.p * pden + pe == num - 8 * (int64_t)dy + 16 * (int64_t)dy - 1);
+            assert_true(pw.p == pd.p && pw.u == pd.u);
             dda_step(&d);
-            (void)pdda_step(&pd);
+            const int32_t before = pd.p;
+            const int carried = pdda_step(&pd);
+            assert_int_equal(pd.p, before + pd.step + carried);
+            assert_int_equal(pdda_step_words(&pw), carried);
         }
     }
     print_message("dda, pdda: %ld rows, every crossing and first pixel exact\n", rows_checked);
@@ -79,12 +86,12 @@ static void test_pdda_by_step(void **state)
         pdda d;
         d.step = (int32_t)floor_div(16 * (int64_t)dx, den);
         d.estep = (uint32_t)(16 * (int64_t)dx - (int64_t)d.step * den);
-        d.den = (uint32_t)den;
+        d.bias = 0u - (uint32_t)den;
         const int32_t qa = (int32_t)floor_div(xa - 8, 16), ra = (xa - 8) - 16 * qa;
         pdda_first_by_step(&d, qa, ra, dy, off);
         const int64_t n = (int64_t)(xa - 8) * dy + (int64_t)dx * off + den - 1;
-        if (d.p != floor_div(n, den) || (int64_t)d.e != n - floor_div(n, den) * den)
-            fail_msg("xa %d dx %d dy %d off %d: p %d e %u", xa, dx, dy, off, d.p, d.e);
+        if (d.p != floor_div(n, den) || (int64_t)pdda_e(&d) != n - floor_div(n, den) * den)
+            fail_msg("xa %d dx %d dy %d off %d: p %d e %u", xa, dx, dy, off, d.p, pdda_e(&d));
     }
 }
 
