@@ -70,6 +70,11 @@ ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
  * after its only store. */
 #if !defined(__arm__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
 #define WIDE_STORES 1
+/* Spans shorter than this take the one-pixel loop: for them the pairs' set-up and odd first
+ * pixel cost more than the pairs save (callgrind: the sphere's Gouraud frame 1,355,421 ->
+ * 1,321,134 instructions, flat 896,461 -> 888,369, the teapot's 3,874,026 -> 3,847,685, the
+ * cost model's s 113.2 -> 106.6; 4, 8 and 12 measured each a little worse). */
+#define PAIR_MIN 6
 ALWAYS_INLINE uint64_t wide_pair(uint32_t z, uint32_t dz)
 {
     return (uint64_t)z | (uint64_t)(z + dz) << 32;
@@ -100,7 +105,7 @@ ALWAYS_INLINE uint32_t flat_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t 
     memcpy(&c16, c, 2);
     uint32_t fresh = 0;
 #if WIDE_STORES
-    if (fmt == SHADE_RGB565 && !tested) {
+    if (fmt == SHADE_RGB565 && !tested && n >= PAIR_MIN) {
         /* two pixels a step: their depths in one 8-byte store, their pixels in one 4-byte one
          * (wide_pair, wide_depth_step); an odd pixel first */
         if (n & 1) {
@@ -169,7 +174,7 @@ ALWAYS_INLINE uint32_t g565_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t 
 {
     const uint64_t gather = g565_gather();
 #if WIDE_STORES
-    if (!tested) { /* two pixels a step, as flat_loop's */
+    if (!tested && n >= PAIR_MIN) { /* two pixels a step, as flat_loop's */
         const uint64_t dc2 = 2 * dc;
         if (n & 1) {
             *zr++ = z, z += dz;
