@@ -302,6 +302,21 @@ RECIP_DIV_INLINE int64_t recip_div_flip(int64_t n, int flip, shade_recip r)
     return (n < 0) != (flip != 0) ? -(int64_t)q : (int64_t)q;
 }
 
+#if defined(__SIZEOF_INT128__) && !defined(__arm__)
+/* recip_div_mag's quotient for a scale sh of at most 64 from the mantissa shifted to
+ * M = m 2^(64 - sh) (below 2^64, as m < 2^32 and sh >= 32): floor((a M + 2^63) / 2^64) is
+ * floor((a m + 2^(sh-1)) / 2^sh) exactly, both fractions being the other's numerator and
+ * denominator times 2^(64 - sh). The quotient is then the 128-bit sum's high word, with no
+ * shift by a variable: set-up's gradients (whose scale is above 64 only for a triangle of
+ * 2^24 pixels or more) take it. */
+static inline __attribute__((always_inline)) int64_t recip_div_flip_m64(int64_t n, int flip, uint64_t M)
+{
+    const uint64_t a = n < 0 ? 0 - (uint64_t)n : (uint64_t)n;
+    const uint64_t q = (uint64_t)(((unsigned __int128)a * M + ((unsigned __int128)1 << 63)) >> 64);
+    return (n < 0) != (flip != 0) ? -(int64_t)q : (int64_t)q;
+}
+#endif
+
 /* Its own two lines rather than recip_div_flip(n, 0, r), the same after folding: written that
  * way, GCC's inliner moved the projection out of the host's vertex pass (bunny +3.5 %). */
 RECIP_DIV_INLINE int64_t recip_div(int64_t n, shade_recip r)

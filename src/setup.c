@@ -106,15 +106,35 @@ static inline int64_t clamp_grad(int64_t g, uint8_t *cut)
     return g;
 }
 
+#if defined(__SIZEOF_INT128__) && !defined(__arm__)
+#define SETUP_M64 1 /* a 64-bit host's short form of the quotients (recip.h, recip_div_flip_m64) */
+#else
+#define SETUP_M64 0
+#endif
+
 /* The gradient of the plane through (0, 0, a0), (dx0, dy0, a1), (dx1, dy1, a2), per pixel:
  * d/dx and d/dy, each a division by twice the signed area den, done as a multiplication by
  * its reciprocal rd (recip.h; neg: den < 0). The numerators are (d1 dy1 - d2 dy0) 16 and
- * (d2 dx0 - d1 dx1) 16 for d1 = a1 - a0 and d2 = a2 - a0, each below 2^33, so below 2^56. */
+ * (d2 dx0 - d1 dx1) 16 for d1 = a1 - a0 and d2 = a2 - a0, each below 2^33, so below 2^56.
+ * short_form (a constant where it is inlined): on a 64-bit host, the same quotients from m64,
+ * rd's mantissa shifted for them (recip.h, recip_div_flip_m64), when rd's scale is 64 or less.
+ * Set-up's loop comes in one copy for each (tri_planes): callgrind, the teapot's Gouraud frame
+ * 3,847,685 -> 3,826,218 instructions, the sphere's 1,321,134 -> 1,313,966. */
 static inline __attribute__((always_inline)) void plane_of(int64_t nx, int64_t ny, const shade_recip *rd, int neg,
-                                                           int64_t *gx, int64_t *gy, uint8_t *cut)
+                                                           uint64_t m64, int short_form, int64_t *gx, int64_t *gy,
+                                                           uint8_t *cut)
 {
-    *gx = recip_div_flip(nx, neg, *rd);
-    *gy = recip_div_flip(ny, neg, *rd);
+#if SETUP_M64
+    if (short_form) {
+        *gx = recip_div_flip_m64(nx, neg, m64);
+        *gy = recip_div_flip_m64(ny, neg, m64);
+    } else
+#endif
+    {
+        (void)m64, (void)short_form;
+        *gx = recip_div_flip(nx, neg, *rd);
+        *gy = recip_div_flip(ny, neg, *rd);
+    }
     if (cut) { /* NULL: set-up found that no gradient can pass GRAD_MAX */
         *gx = clamp_grad(*gx, cut);
         *gy = clamp_grad(*gy, cut);
@@ -122,10 +142,10 @@ static inline __attribute__((always_inline)) void plane_of(int64_t nx, int64_t n
 }
 
 static inline void plane(int64_t d1, int64_t d2, const int32_t dx[2], const int32_t dy[2], const shade_recip *rd, int neg,
-                         int64_t *gx, int64_t *gy, uint8_t *cut)
+                         uint64_t m64, int short_form, int64_t *gx, int64_t *gy, uint8_t *cut)
 {
     plane_of((recip_smul64(d1, dy[1]) - recip_smul64(d2, dy[0])) * 16,
-             (recip_smul64(d2, dx[0]) - recip_smul64(d1, dx[1])) * 16, rd, neg, gx, gy, cut);
+             (recip_smul64(d2, dx[0]) - recip_smul64(d1, dx[1])) * 16, rd, neg, m64, short_form, gx, gy, cut);
 }
 
 /* The same for differences that fit 32 bits once divided by 2^sh (exactly): Gouraud's
@@ -143,13 +163,43 @@ static inline __attribute__((always_inline)) void plane32(int32_t e1, int32_t e2
                                                           int64_t *gx, int64_t *gy, uint8_t *cut)
 {
     plane_of((recip_smul(e1, dy[1]) - recip_smul(e2, dy[0])) * (16 << sh),
-             (recip_smul(e2, dx[0]) - recip_smul(e1, dx[1])) * (16 << sh), rd, neg, gx, gy, cut);
+             (recip_smul(e2, dx[0]) - recip_smul(e1, dx[1])) * (16 << sh), rd, neg, 0, 0, gx, gy, cut);
 }
 #endif
 
 /* Intensities within this of 0 or full scale may step past it (the plane's rounding over the
  * longest edge and span is far less), so such a triangle's spans are kept in range. */
 #define CLAMP_MARGIN (1 << 14)
+
+/* A triangle's planes at the first pixel centre of its first row (offsets ox, oy from v0):
+ * each value's gradients and its start, into t->v (tri_rec). Offsets from v0 are below 2^19,
+ * the gradients of anything on screen far below 2^40, so the products fit in 64 bits; values
+ * and steps wrap modulo 2^32 like the stepping itself, which is exact for every value that
+ * lies on the screen inside the triangle. m64, short_form: as plane_of's. */
+static inline __attribute__((always_inline)) void tri_planes(tri_rec *t, const pvert *v0, const pvert *v1,
+                                                             const pvert *v2, const int32_t dx[2], const int32_t dy[2],
+                                                             const shade_recip *rd, int neg, uint64_t m64, int short_form,
+                                                             int32_t ox, int32_t oy, uint32_t step, uint8_t *cut,
+                                                             unsigned na)
+{
+    const unsigned nv = TRI_VALS(na);
+    int64_t gx, gy;
+    for (unsigned k = 0; k < nv; k++) { /* depth, then the attributes */
+        const int64_t a0 = k ? (int64_t)v0->a[k - 1] : (int64_t)v0->z, a1 = k ? (int64_t)v1->a[k - 1] : (int64_t)v1->z,
+                      a2 = k ? (int64_t)v2->a[k - 1] : (int64_t)v2->z;
+#if defined(__arm__)
+        if (k == 0)
+            plane32((int32_t)shade_asr64(a1 - a0, 16), (int32_t)shade_asr64(a2 - a0, 16), 16, dx, dy, rd, neg, &gx, &gy, cut);
+        else if (na == 3) /* Gouraud */
+            plane32((int32_t)(a1 - a0), (int32_t)(a2 - a0), 0, dx, dy, rd, neg, &gx, &gy, cut);
+        else
+#endif
+            plane(a1 - a0, a2 - a0, dx, dy, rd, neg, m64, short_form, &gx, &gy, cut);
+        t->v[nv + k] = (uint32_t)gx;
+        t->v[2 * nv + k] = (uint32_t)gy + (uint32_t)gx * step;
+        t->v[k] = (uint32_t)(a0 + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
+    }
+}
 
 /* One body per mode (na its attributes, a constant where it is inlined), so that the loop
  * over the values unrolls and picks depth or an attribute with no test. */
@@ -176,13 +226,9 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
     /* h.y_last is set (active.c) */
     t->y_event = t->y_switch > 0 && t->y_switch - 1 < t->h.y_last ? (int16_t)(t->y_switch - 1) : t->h.y_last;
 
-    /* The planes at the first pixel centre of this row. Offsets from v0 are below 2^19, the
-     * gradients of anything on screen far below 2^40, so the products fit in 64 bits; values
-     * and steps wrap modulo 2^32 like the stepping itself, which is exact for every value
-     * that lies on the screen inside the triangle. */
+    /* the planes at the first pixel centre of this row */
     const int32_t ox = 16 * t->left.p + 8 - v0->x_q4, oy = 16 * row + 8 - v0->y_q4;
     const uint32_t step = (uint32_t)t->left.step;
-    int64_t gx, gy;
     uint8_t cut_flag = 0, *cut = &cut_flag;
 #if defined(__arm__)
     /* |d1|, |d2| < 2^33 bound each gradient by 2^37 S / |den| + 1, S the sum of the edge
@@ -194,25 +240,13 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
 #endif
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
     const int neg = den < 0;
-    const unsigned nv = TRI_VALS(na);
-#if defined(__arm__)
-    const int gouraud = na == 3;
+#if SETUP_M64
+    /* the quotients' short form, in a loop of its own, when the scale allows it (recip.h) */
+    if (rd.sh <= 64)
+        tri_planes(t, v0, v1, v2, dx, dy, &rd, neg, (uint64_t)rd.m << (64 - rd.sh), 1, ox, oy, step, cut, na);
+    else
 #endif
-    for (unsigned k = 0; k < nv; k++) { /* depth, then the attributes */
-        const int64_t a0 = k ? (int64_t)v0->a[k - 1] : (int64_t)v0->z, a1 = k ? (int64_t)v1->a[k - 1] : (int64_t)v1->z,
-                      a2 = k ? (int64_t)v2->a[k - 1] : (int64_t)v2->z;
-#if defined(__arm__)
-        if (k == 0)
-            plane32((int32_t)shade_asr64(a1 - a0, 16), (int32_t)shade_asr64(a2 - a0, 16), 16, dx, dy, &rd, neg, &gx, &gy, cut);
-        else if (gouraud)
-            plane32((int32_t)(a1 - a0), (int32_t)(a2 - a0), 0, dx, dy, &rd, neg, &gx, &gy, cut);
-        else
-#endif
-            plane(a1 - a0, a2 - a0, dx, dy, &rd, neg, &gx, &gy, cut);
-        t->v[nv + k] = (uint32_t)gx;
-        t->v[2 * nv + k] = (uint32_t)gy + (uint32_t)gx * step;
-        t->v[k] = (uint32_t)(a0 + shade_asr64(recip_smul64(gx, ox) + recip_smul64(gy, oy), 4));
-    }
+        tri_planes(t, v0, v1, v2, dx, dy, &rd, neg, 0, 0, ox, oy, step, cut, na);
     t->h.clamp = cut_flag;
     if (na == 3) /* Gouraud; this loop and the next unrolled, each 0.1 % off the teapot's frame */
         _Pragma("GCC unroll 3") for (unsigned c = 0; c < 3; c++) {
@@ -225,7 +259,7 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
 #if TRI_RGB64
     if (na == 3 && tri_rgb64(f, t->h.clamp)) /* values, steps and row increments: each as one number */
         _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++) {
-            uint32_t *const a = t->v + k * nv + 1;
+            uint32_t *const a = t->v + k * TRI_VALS(3) + 1;
             const uint64_t c = rgb64_pack(a[0], a[1], a[2]);
             rgb64_put(a, c);
             a[2] = 0;

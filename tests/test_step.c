@@ -187,11 +187,12 @@ static void test_mul_halves(void **state)
 
 /* A 64-bit host's quotient from one 128-bit product (recip.h, recip_div_mag) is the halves'
  * form's, which a Cortex-M takes: numerators of every size below 2^63, reciprocals of every
- * divisor (scales 32 to 94), and the extremes of both. */
+ * divisor (scales 32 to 94), and the extremes of both; and for scales up to 64 set-up's short
+ * form (recip_div_flip_m64) is the same signed quotient. */
 static void test_recip_div_mag_forms(void **state)
 {
     (void)state;
-    unsigned long cases = 0;
+    unsigned long cases = 0, short_cases = 0;
     for (int trial = 0; trial < 2000000; trial++) {
         const unsigned db = 1 + (unsigned)(rnd() % 63), nb = (unsigned)(rnd() % 64);
         const uint64_t d = (rnd() >> (64 - db)) | 1u;
@@ -205,8 +206,21 @@ static void test_recip_div_mag_forms(void **state)
             fail_msg("a %llu m %u sh %u: %llu against %llu", (unsigned long long)a, r.m, r.sh,
                      (unsigned long long)recip_div_mag(a, r), (unsigned long long)recip_div_mag_halves(a, r));
         cases++;
+#if defined(__SIZEOF_INT128__) && !defined(__arm__)
+        /* set-up's short form for a scale of 64 or less (recip.h), with either sign and flip */
+        if (r.sh <= 64) {
+            const int64_t n = (int64_t)a * (trial & 1 ? -1 : 1);
+            const int flip = trial >> 1 & 1;
+            const int64_t want = recip_div_flip(n, flip, r), got = recip_div_flip_m64(n, flip, (uint64_t)r.m << (64 - r.sh));
+            if (got != want)
+                fail_msg("n %lld m %u sh %u flip %d: %lld against %lld", (long long)n, r.m, r.sh, flip, (long long)got,
+                         (long long)want);
+            short_cases++;
+        }
+#endif
     }
-    print_message("recip_div_mag: %lu quotients, both forms the same\n", cases);
+    print_message("recip_div_mag: %lu quotients, both forms the same; %lu of them the short form's too\n", cases,
+                  short_cases);
 }
 
 static void test_recip(void **state)
