@@ -230,23 +230,27 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
     const int32_t ox = 16 * t->left.p + 8 - v0->x_q4, oy = 16 * row + 8 - v0->y_q4;
     const uint32_t step = (uint32_t)t->left.step;
     uint8_t cut_flag = 0, *cut = &cut_flag;
-#if defined(__arm__)
     /* |d1|, |d2| < 2^33 bound each gradient by 2^37 S / |den| + 1, S the sum of the edge
      * differences' magnitudes: below GRAD_MAX = 2^42 when S < 16 |den|, as for all but
-     * slivers, whose gradients alone then take the tests (on a Cortex-M, where they cost
-     * eight 64-bit compares a triangle; a host's branch would only add) */
-    if ((int64_t)(recip_mag32(dx[0]) + recip_mag32(dx[1]) + recip_mag32(dy[0]) + recip_mag32(dy[1])) < 16 * (den < 0 ? -den : den))
-        cut = NULL;
-#endif
+     * slivers, whose gradients alone then take the tests. On a Cortex-M each test is a 64-bit
+     * compare; on a host the loop without them is a copy of its own, for the values of Gouraud
+     * and Phong (flat's one value gains nothing by it): callgrind, the teapot's Gouraud frame
+     * 3,826,218 -> 3,809,005 instructions. */
+    const int small_grads =
+        (int64_t)(recip_mag32(dx[0]) + recip_mag32(dx[1]) + recip_mag32(dy[0]) + recip_mag32(dy[1])) < 16 * (den < 0 ? -den : den);
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
     const int neg = den < 0;
 #if SETUP_M64
     /* the quotients' short form, in a loop of its own, when the scale allows it (recip.h) */
-    if (rd.sh <= 64)
+    if (rd.sh <= 64 && na > 0 && small_grads)
+        tri_planes(t, v0, v1, v2, dx, dy, &rd, neg, (uint64_t)rd.m << (64 - rd.sh), 1, ox, oy, step, NULL, na);
+    else if (rd.sh <= 64)
         tri_planes(t, v0, v1, v2, dx, dy, &rd, neg, (uint64_t)rd.m << (64 - rd.sh), 1, ox, oy, step, cut, na);
     else
-#endif
         tri_planes(t, v0, v1, v2, dx, dy, &rd, neg, 0, 0, ox, oy, step, cut, na);
+#else
+    tri_planes(t, v0, v1, v2, dx, dy, &rd, neg, 0, 0, ox, oy, step, small_grads ? NULL : cut, na);
+#endif
     t->h.clamp = cut_flag;
     if (na == 3) /* Gouraud; this loop and the next unrolled, each 0.1 % off the teapot's frame */
         _Pragma("GCC unroll 3") for (unsigned c = 0; c < 3; c++) {
