@@ -184,7 +184,10 @@ static inline __attribute__((always_inline)) void tri_planes(tri_rec *t, const p
 {
     const unsigned nv = TRI_VALS(na);
     int64_t gx, gy;
-    for (unsigned k = 0; k < nv; k++) { /* depth, then the attributes */
+    /* unrolled (the values are 1, 4 or 7): callgrind, the teapot's Gouraud frame 3,808,553 ->
+     * 3,787,011 instructions; QEMU, the micro:bit's 141.8 -> 138.6 instructions a covered pixel
+     * and the Cortex-M0 sphere's stack 3,200 -> 2,904 bytes, for 8 KB more of its flash */
+    _Pragma("GCC unroll 7") for (unsigned k = 0; k < nv; k++) { /* depth, then the attributes */
         const int64_t a0 = k ? (int64_t)v0->a[k - 1] : (int64_t)v0->z, a1 = k ? (int64_t)v1->a[k - 1] : (int64_t)v1->z,
                       a2 = k ? (int64_t)v2->a[k - 1] : (int64_t)v2->z;
 #if defined(__arm__)
@@ -235,7 +238,7 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
      * slivers, whose gradients alone then take the tests. On a Cortex-M each test is a 64-bit
      * compare; on a host the loop without them is a copy of its own, for the values of Gouraud
      * and Phong (flat's one value gains nothing by it): callgrind, the teapot's Gouraud frame
-     * 3,826,218 -> 3,809,005 instructions. */
+     * 3,826,218 -> 3,808,553 instructions. */
     const int small_grads =
         (int64_t)(recip_mag32(dx[0]) + recip_mag32(dx[1]) + recip_mag32(dy[0]) + recip_mag32(dy[1])) < 16 * (den < 0 ? -den : den);
     const shade_recip rd = recip_of((uint64_t)(den < 0 ? -den : den));
