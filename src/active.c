@@ -78,7 +78,8 @@ static inline __attribute__((always_inline)) void queue_tri(frame *f, rec_head *
 
 /* One body per mode (a constant where it is inlined): the vertices' attributes and the flat
  * colour without a test of the mode for each. */
-static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g, int32_t row, shade_shading mode)
+static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g, int32_t row, shade_shading mode,
+                                                           shade_format fmt)
 {
     const uint8_t oi = shade__object_of(f, g);
     const uint32_t p = g - f->obj[oi].first_polygon;
@@ -91,8 +92,8 @@ static inline __attribute__((always_inline)) void activate(frame *f, uint32_t g,
     /* the short way (frame.h) for a polygon in the cache band, a triangle mesh's or another's
      * (an385 Gouraud 103.7 -> 102.4 instructions a covered pixel for the other), and the
      * general one, through the clipper, otherwise */
-    const int loaded = shade__triangle_mesh(m) ? shade__load_triangle(f, &f->obj[oi], m, m->indices + 3 * p, pv, mode)
-                                               : shade__load_polygon(f, &f->obj[oi], m, p, pv, &n, mode);
+    const int loaded = shade__triangle_mesh(m) ? shade__load_triangle(f, &f->obj[oi], m, m->indices + 3 * p, pv, mode, fmt)
+                                               : shade__load_polygon(f, &f->obj[oi], m, p, pv, &n, mode, fmt);
     if (!loaded && shade__build_polygon(f, oi, p, 1, pv, &n, &clipped) != BUILD_DRAW)
         return; /* cannot happen: the polygon pass filed only drawable polygons */
     const uint16_t i = take_rec(f);
@@ -199,18 +200,26 @@ void shade__merge_row(frame *f)
  * in one call a row rather than one a polygon (the teapot's frame takes 1,907 of them): the
  * mode's body inlined into its loop. */
 static inline __attribute__((always_inline)) void activate_all(frame *f, int32_t row, uint32_t first, uint32_t end,
-                                                               shade_shading mode)
+                                                               shade_shading mode, shade_format fmt)
 {
     for (uint32_t j = first; j < end; j++)
-        activate(f, shade__list_get(f, j), row, mode);
+        activate(f, shade__list_get(f, j), row, mode, fmt);
 }
 
+/* Gouraud's RGB565 frame in a body of its own, whose vertices' colours (frame.h,
+ * shade__vertex_attrs_in) take the format as a constant: the teapot's frame 3,787,011 ->
+ * 3,775,379 instructions. */
 void shade__activate_row(frame *f, int32_t row, uint32_t first, uint32_t end)
 {
     switch (f->s->shading) {
-    case SHADE_FLAT: activate_all(f, row, first, end, SHADE_FLAT); break;
-    case SHADE_GOURAUD: activate_all(f, row, first, end, SHADE_GOURAUD); break;
-    default: activate_all(f, row, first, end, SHADE_PHONG); break;
+    case SHADE_FLAT: activate_all(f, row, first, end, SHADE_FLAT, f->format); break;
+    case SHADE_GOURAUD:
+        if (f->format == SHADE_RGB565)
+            activate_all(f, row, first, end, SHADE_GOURAUD, SHADE_RGB565);
+        else
+            activate_all(f, row, first, end, SHADE_GOURAUD, f->format);
+        break;
+    default: activate_all(f, row, first, end, SHADE_PHONG, f->format); break;
     }
 }
 

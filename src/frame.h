@@ -505,16 +505,18 @@ void shade__project(const frame *f, const int64_t e[3], int32_t *x_q4, int32_t *
 shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n);
 
 /* Attributes of mesh vertex v of object o, in the formats set-up takes; inline, as
- * activation takes it three times a triangle. */
+ * activation takes it three times a triangle. fmt is f->format, a constant where activation
+ * specialises it (active.c). */
 static inline __attribute__((always_inline)) void shade__vertex_attrs_in(frame *f, const objstate *o, const shade_mesh *m,
-                                                                           uint32_t v, int32_t *a, shade_shading mode)
+                                                                           uint32_t v, int32_t *a, shade_shading mode,
+                                                                           shade_format fmt)
 {
     const uint32_t i = o->first_vertex + v;
     if (mode == SHADE_FLAT)
         return; /* a flat polygon's colour comes from its face (setup.c) */
     if (mode == SHADE_GOURAUD ? f->vc_rgb[i] == VC_UNLIT_RGB : f->vc_n[i].x == VC_UNLIT_N)
         shade__vertex_shade(f, o, m, v); /* its first use this frame */
-    if (mode == SHADE_GOURAUD && f->format == SHADE_RGB565) {
+    if (mode == SHADE_GOURAUD && fmt == SHADE_RGB565) {
         /* q8_3 (q8_2 for b) of 255 to q5_16 of 31 (q6_16 of 63): times 2^13 31 / 255 as
          * 254948 / 2^8, 2^13 63 / 255 as 518120 / 2^8 and 2^14 31 / 255 as 509896 / 2^8, each
          * within 2^-17 of an output step; the products stay under 2^31 */
@@ -543,7 +545,7 @@ static inline __attribute__((always_inline)) void shade__vertex_attrs_in(frame *
 
 static inline void shade__vertex_attrs(frame *f, const objstate *o, const shade_mesh *m, uint32_t v, int32_t *a)
 {
-    shade__vertex_attrs_in(f, o, m, v, a, f->s->shading);
+    shade__vertex_attrs_in(f, o, m, v, a, f->s->shading, f->format);
 }
 
 /* clip.c */
@@ -602,7 +604,8 @@ static inline int shade__assemble_triangle(frame *f, const objstate *o, const sh
  * with their attributes, and 1, or 0 when a vertex lies outside the cache band (the general
  * way then). Its area and extent were tested in the polygon pass. */
 static inline __attribute__((always_inline)) int shade__load_triangle(frame *f, const objstate *o, const shade_mesh *m,
-                                                                      const uint16_t *idx, pvert *pv, shade_shading mode)
+                                                                      const uint16_t *idx, pvert *pv, shade_shading mode,
+                                                                      shade_format fmt)
 {
     const vcache *vc = f->vc + o->first_vertex;
     const vcache *c[3] = {&vc[idx[0]], &vc[idx[1]], &vc[idx[2]]};
@@ -612,7 +615,7 @@ static inline __attribute__((always_inline)) int shade__load_triangle(frame *f, 
     /* unrolled: as a loop, the teapot's Gouraud frame took 0.8 % more, the an385's 0.3 % */
     _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++) {
         pv[k].x_q4 = cx + c[k]->x, pv[k].y_q4 = cy + c[k]->y, pv[k].z = (uint32_t)c[k]->z << 16;
-        shade__vertex_attrs_in(f, o, m, idx[k], pv[k].a, mode);
+        shade__vertex_attrs_in(f, o, m, idx[k], pv[k].a, mode, fmt);
     }
     return 1;
 }
@@ -623,7 +626,7 @@ static inline __attribute__((always_inline)) int shade__load_triangle(frame *f, 
  * loads, and through this loop the host's sphere took 1 % more.) */
 static inline __attribute__((always_inline)) int shade__load_polygon(frame *f, const objstate *o, const shade_mesh *m,
                                                                      uint32_t p, pvert *pv, unsigned *n,
-                                                                     shade_shading mode)
+                                                                     shade_shading mode, shade_format fmt)
 {
     const vcache *vc = f->vc + o->first_vertex;
     const uint32_t first = shade_mesh_poly_first(m, p), count = shade_mesh_poly_count(m, p);
@@ -635,7 +638,7 @@ static inline __attribute__((always_inline)) int shade__load_polygon(frame *f, c
     for (uint32_t k = 0; k < count; k++) {
         const vcache *c = &vc[idx[k]];
         pv[k].x_q4 = cx + c->x, pv[k].y_q4 = cy + c->y, pv[k].z = (uint32_t)c->z << 16;
-        shade__vertex_attrs_in(f, o, m, idx[k], pv[k].a, mode);
+        shade__vertex_attrs_in(f, o, m, idx[k], pv[k].a, mode, fmt);
     }
     *n = count;
     return 1;

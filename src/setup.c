@@ -413,7 +413,7 @@ static inline __attribute__((always_inline)) void tiny_direct_row(frame *f, int3
         const shade_mesh *m = f->s->objects[oi].mesh;
         const uint16_t *idx = m->indices + 3 * p;
         pvert pv[3];
-        if (!shade__load_triangle(f, o, m, idx, pv, mode))
+        if (!shade__load_triangle(f, o, m, idx, pv, mode, f->format))
             continue; /* cannot happen: the polygon pass took it from the cache band */
         rec_head h;
         h.object = oi;
