@@ -125,6 +125,9 @@ typedef struct objstate {
     uint32_t pow_zero;        /* pow_q15_zero_max(shininess), illum.h */
     fast_lights fl;           /* for vertices, when phong_fast */
     uint8_t fl_spec;          /* one of them has a specular term */
+    uint8_t light_obj;        /* Gouraud, phong_fast, rigid, no specular term: the vertices are
+                                 lit in the mesh's own space, by dir_obj (vertex.c) */
+    int32_t dir_obj[SHADE_MAX_LIGHTS][3]; /* the lights' directions turned there, unit, q1_15 */
     uint32_t first_vertex;    /* into the vertex cache */
     uint32_t first_polygon;   /* into the bucket links */
     /* Back faces found before their vertices are placed (shade__face_away), when the mesh

@@ -86,16 +86,18 @@ ILLUM_INLINE void fast_lights_load(fast_lights *fl, const objstate *o)
 /* The illumination model for directional lights and a viewer at infinity, at the interpolated
  * normal n (q1_15, |n| <= 1): N = n / |n| by the reciprocal root, N.L per light, and R.V as
  * 2 (N.L) N.z - L.z since V = (0, 0, 1). Same terms and coefficients as shade_illuminate(),
- * in 32-bit arithmetic but for two products. Writes q8_16 plus half a step, clamped. */
-ILLUM_INLINE void phong_fast(const fast_lights *fl, unsigned count, int spec, int32_t nx, int32_t ny, int32_t nz,
-                              uint32_t rgb[3])
+ * in 32-bit arithmetic but for two products. Writes q8_16 plus half a step, clamped. n and the
+ * lights' directions dir (fl->dir, or the same turned into a mesh's own space: vertex.c) in
+ * one space; nz_eye is n's eye-space z, for the specular term (nz itself in eye space). */
+ILLUM_INLINE void phong_fast(const fast_lights *fl, const int32_t (*dir)[3], unsigned count, int spec, int32_t nx,
+                              int32_t ny, int32_t nz, int32_t nz_eye, uint32_t rgb[3])
 {
     /* q2_30; squared unsigned, so that even a normal past 1 (none is) could not overflow */
     const uint32_t len2 = (uint32_t)nx * (uint32_t)nx + (uint32_t)ny * (uint32_t)ny + (uint32_t)nz * (uint32_t)nz;
     const int64_t k = rsqrt_near_unit_q16(len2); /* 1 / |n|, q16_16 */
     int32_t c0 = fl->ambient[0], c1 = fl->ambient[1], c2 = fl->ambient[2];
     for (unsigned i = 0; i < count; i++) {
-        const int32_t *d = fl->dir[i];
+        const int32_t *d = dir[i];
         /* |n.l| <= |n| |l| <= 1, so the q2_30 sum fits */
         const int32_t dot = (int32_t)((uint32_t)(nx * d[0]) + (uint32_t)(ny * d[1]) + (uint32_t)(nz * d[2]));
         const int32_t ndotl = (int32_t)((dot * k) >> 31); /* N.L, q1_15 */
@@ -106,8 +108,8 @@ ILLUM_INLINE void phong_fast(const fast_lights *fl, unsigned count, int spec, in
         c1 += (fl->diffuse[i][1] * ndotl_q14) >> 6;
         c2 += (fl->diffuse[i][2] * ndotl_q14) >> 6;
         if (spec && fl->has_specular[i]) {
-            const int32_t nzu = (int32_t)((nz * k) >> 16);  /* N.z, q1_15 */
-            const int32_t rv = ((ndotl * nzu) >> 14) - d[2]; /* R.V, q1_15 */
+            const int32_t nzu = (int32_t)((nz_eye * k) >> 16);      /* N.z, q1_15 */
+            const int32_t rv = ((ndotl * nzu) >> 14) - fl->dir[i][2]; /* R.V, q1_15 */
             if (rv > (int32_t)fl->pow_zero) { /* below, pow_q15 gives 0: skipped */
                 const int32_t sp = (int32_t)(pow_q15((uint32_t)(rv > 32768 ? 32768 : rv), fl->shininess) + 1) >> 1;
                 c0 += (fl->specular[i][0] * sp) >> 6;
@@ -125,12 +127,13 @@ ILLUM_INLINE void phong_fast(const fast_lights *fl, unsigned count, int spec, in
 
 /* The fast model for a vertex or a face, one light without a specular term (the common
  * case) in its own unrolled copy. */
-ILLUM_INLINE void phong_fast_lit(const fast_lights *fl, int spec, int32_t nx, int32_t ny, int32_t nz, uint32_t rgb[3])
+ILLUM_INLINE void phong_fast_lit(const fast_lights *fl, const int32_t (*dir)[3], int spec, int32_t nx, int32_t ny,
+                                  int32_t nz, int32_t nz_eye, uint32_t rgb[3])
 {
     if (fl->count == 1 && !spec)
-        phong_fast(fl, 1, 0, nx, ny, nz, rgb);
+        phong_fast(fl, dir, 1, 0, nx, ny, nz, nz_eye, rgb);
     else
-        phong_fast(fl, fl->count, spec, nx, ny, nz, rgb);
+        phong_fast(fl, dir, fl->count, spec, nx, ny, nz, nz_eye, rgb);
 }
 
 #endif

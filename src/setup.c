@@ -568,7 +568,7 @@ uint32_t shade__flat_colour(const frame *f, uint8_t oi, uint32_t p)
     uint32_t r, g, b;
     if (o->phong_fast) { /* directional lights, viewer at infinity: the vertices' fast model */
         uint32_t rgb[3]; /* q8_16 with half a step added */
-        phong_fast_lit(&o->fl, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        phong_fast_lit(&o->fl, o->fl.dir, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, 2 * n.z, rgb);
         r = rgb[0] >> 16, g = rgb[1] >> 16, b = rgb[2] >> 16;
     } else {
         int64_t e[3];

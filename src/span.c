@@ -279,8 +279,8 @@ ALWAYS_INLINE uint32_t phong_fast_loop(uint8_t *px, uint32_t *zr, int32_t n, uin
             zr[i] = z;
             uint32_t rgb[3];
             /* q2_30 to q1_15 */
-            phong_fast(fl, count, spec, shade_asr((int32_t)ax, 15), shade_asr((int32_t)ay, 15),
-                       shade_asr((int32_t)az, 15), rgb);
+            const int32_t nz = shade_asr((int32_t)az, 15);
+            phong_fast(fl, fl->dir, count, spec, shade_asr((int32_t)ax, 15), shade_asr((int32_t)ay, 15), nz, nz, rgb);
             put_pixel(px + (unsigned)i * bpp, fmt, rgb[0], rgb[1], rgb[2]);
         }
         z += dz, ax += dx, ay += dy, az += dzn;
@@ -597,7 +597,8 @@ static __attribute__((noinline)) void tiny_phong(const frame *f, const rec_head 
     const objstate *o = &f->obj[h->object];
     if (o->phong_fast) {
         uint32_t rgb[3];
-        phong_fast(&o->fl, o->fl.count, o->fl_spec, shade_asr(a[0], 15), shade_asr(a[1], 15), shade_asr(a[2], 15), rgb);
+        const int32_t nz = shade_asr(a[2], 15);
+        phong_fast(&o->fl, o->fl.dir, o->fl.count, o->fl_spec, shade_asr(a[0], 15), shade_asr(a[1], 15), nz, nz, rgb);
         put_pixel(px, fmt, rgb[0], rgb[1], rgb[2]);
     } else {
         phong_pixel(px, fmt, o, (uint32_t)a[0], (uint32_t)a[1], (uint32_t)a[2], (uint32_t)a[3], (uint32_t)a[4],

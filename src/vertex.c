@@ -183,6 +183,33 @@ static void face_cull_setup(const frame *f, const shade_mesh *m, const shade_tra
     o->face_cull = 1;
 }
 
+/* Gouraud's fast model under a rotation R (rigid): N.L = (R n).L = n.(R^T L), so the lights turn
+ * into the mesh's own space once a frame and no vertex's normal need turn into the eye's
+ * (shade__vertex_shade): callgrind, the sphere's Gouraud frame 1,297,978 -> 1,287,101
+ * instructions, the 64x128 sphere's 8,560,261 -> 8,400,674. Each R^T L is made unit again, as
+ * phong_fast makes the normal. Not with a specular term: R is a rotation only to within 2^-12,
+ * n.(R^T L) / |R^T L| then differs from (R n).L / |R n| by as much, and the exponent magnifies
+ * that in R.V to a step (tests/test_stages.c, test_vertex_light_object). */
+static void lights_to_object(const frame *f, objstate *o)
+{
+    o->light_obj = f->s->shading == SHADE_GOURAUD && o->phong_fast && o->rigid && !o->fl_spec;
+    if (!o->light_obj)
+        return;
+    const int32_t(*r)[3] = o->normal_rot.m; /* q16_16 */
+    for (unsigned l = 0; l < o->fl.count; l++) {
+        int32_t d[3];
+        for (int j = 0; j < 3; j++) /* column j of R, times the q1_15 light: q1_15 */
+            d[j] = (int32_t)shade_round_shift((int64_t)r[0][j] * o->fl.dir[l][0] + (int64_t)r[1][j] * o->fl.dir[l][1] +
+                                                  (int64_t)r[2][j] * o->fl.dir[l][2],
+                                              16);
+        /* |d| within 2^-12 of 1: q2_30 below 2^31 */
+        const uint32_t len2 = (uint32_t)(d[0] * d[0]) + (uint32_t)(d[1] * d[1]) + (uint32_t)(d[2] * d[2]);
+        const int64_t k = rsqrt_near_unit_q16(len2); /* q16_16 */
+        for (int j = 0; j < 3; j++)
+            o->dir_obj[l][j] = (int32_t)shade_round_shift(d[j] * k, 16);
+    }
+}
+
 void shade__object_setup_one(const frame *f, const shade_object *ob, objstate *o)
 {
     const shade_scene *s = f->s;
@@ -205,6 +232,7 @@ void shade__object_setup_one(const frame *f, const shade_object *ob, objstate *o
     o->fl_spec = 0;
     for (unsigned l = 0; l < o->fl.count; l++)
         o->fl_spec |= o->fl.has_specular[l];
+    lights_to_object(f, o);
     o->first_vertex = o->first_polygon = o->facing_word = 0;
 }
 
@@ -377,12 +405,19 @@ int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out)
 void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint32_t v)
 {
     const uint32_t i = o->first_vertex + v;
+    if (o->light_obj) { /* the fast model in the mesh's own space (lights_to_object) */
+        const shade_vec3_q14 n = m->normals[v];
+        uint32_t rgb[3]; /* q8_16 with half a step added */
+        phong_fast_lit(&o->fl, o->dir_obj, 0, 2 * n.x, 2 * n.y, 2 * n.z, 0, rgb);
+        f->vc_rgb[i] = vc_rgb_from_q16(rgb[0] - 32768u, rgb[1] - 32768u, rgb[2] - 32768u); /* less the half step */
+        return;
+    }
     const shade_vec3_q14 n = eye_normal(o, m->normals[v]);
     if (f->s->shading == SHADE_PHONG) {
         f->vc_n[i] = n;
     } else if (o->phong_fast) { /* directional lights, viewer at infinity: the fast model */
         uint32_t rgb[3];        /* q8_16 with half a step added */
-        phong_fast_lit(&o->fl, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, rgb);
+        phong_fast_lit(&o->fl, o->fl.dir, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, 2 * n.z, rgb);
         f->vc_rgb[i] = vc_rgb_from_q16(rgb[0] - 32768u, rgb[1] - 32768u, rgb[2] - 32768u); /* less the half step */
     } else {
         int64_t e[3];

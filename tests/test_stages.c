@@ -15,6 +15,7 @@
 
 #include "frame.h"
 #include "illum.h"
+#include "ref.h"
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15u;
 
@@ -995,6 +996,122 @@ static void test_tiny_setup(void **state)
  * its product starting at 1 and a squaring after every bit, for every x in q1_15 and shininess
  * 0 to 64 and the largest, 1024: starting the product at the lowest power and stopping at the
  * top bit change nothing. */
+/* Gouraud's vertices lit in the mesh's own space (vertex.c, lights_to_object): each vertex's
+ * colour, under random view and model rotations and one or two directional lights, against the
+ * float reference's illumination at the eye-space unit normal R n / |R n| (R composed here in
+ * doubles). Without a specular term the lights turn into the mesh's space, and the colours must
+ * lie within 0.2 of an 8-bit step of the model (the cache keeps an eighth of one, a quarter for
+ * blue); with one the normal turns into the eye's, as before, within a step (the exponent
+ * magnifies the normal's rounding). */
+static void test_vertex_light_object(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    enum { NV = 64 };
+    shade_vec3_q14 normals[NV];
+    shade_vec3 positions[NV];
+    uint16_t indices[3] = {0, 1, 2};
+    uint32_t rgb[NV];
+    shade_mesh mesh;
+    memset(&mesh, 0, sizeof mesh);
+    mesh.positions = positions, mesh.normals = normals, mesh.indices = indices;
+    mesh.vertex_count = NV, mesh.polygon_count = 1, mesh.poly_size = 3;
+    memset(positions, 0, sizeof positions);
+    shade_light lights[2];
+    shade_object ob;
+    memset(&ob, 0, sizeof ob);
+    ob.mesh = &mesh;
+    s.objects = &ob, s.object_count = 1, s.lights = lights;
+    f.vc_rgb = rgb;
+    double worst_obj = 0, worst_eye = 0;
+    long checked = 0;
+    for (int trial = 0; trial < 3000; trial++) {
+        s.camera.view = shade_transform_identity();
+        const shade_mat3 va = shade_mat3_rotate(0, (uint32_t)rand_in(0, 65535)), vb = shade_mat3_rotate(1, (uint32_t)rand_in(0, 65535));
+        const shade_mat3 ma = shade_mat3_rotate(2, (uint32_t)rand_in(0, 65535)), mb = shade_mat3_rotate(0, (uint32_t)rand_in(0, 65535));
+        s.camera.view.rot = shade_mat3_mul(&va, &vb);
+        ob.model = shade_transform_identity();
+        ob.model.rot = shade_mat3_mul(&ma, &mb);
+        ob.model.move.z = -3 * SHADE_ONE_Q16;
+        s.light_count = (uint8_t)(1 + trial % 2);
+        for (int l = 0; l < s.light_count; l++) {
+            lights[l].kind = SHADE_LIGHT_DIRECTIONAL;
+            lights[l].vec = (shade_vec3){rand_in(-SHADE_ONE_Q16, SHADE_ONE_Q16), rand_in(-SHADE_ONE_Q16, SHADE_ONE_Q16),
+                                         rand_in(SHADE_ONE_Q16 / 4, SHADE_ONE_Q16)};
+            lights[l].colour = (shade_rgb){rand_in(0, SHADE_ONE_Q16), rand_in(0, SHADE_ONE_Q16), rand_in(0, SHADE_ONE_Q16)};
+        }
+        s.ambient = (shade_rgb){rand_in(0, SHADE_ONE_Q16), rand_in(0, SHADE_ONE_Q16), rand_in(0, SHADE_ONE_Q16)};
+        ob.material.colour = (shade_rgb){rand_in(0, SHADE_ONE_Q16), rand_in(0, SHADE_ONE_Q16), rand_in(0, SHADE_ONE_Q16)};
+        ob.material.ambient = rand_in(0, SHADE_ONE_Q16 / 4);
+        ob.material.diffuse = rand_in(0, SHADE_ONE_Q16 / 2);
+        ob.material.specular = trial % 3 ? rand_in(0, SHADE_ONE_Q16 / 2) : 0;
+        ob.material.shininess = (uint16_t)rand_in(1, 64);
+        for (int v = 0; v < NV; v++) { /* unit normals, rounded to q2_14 */
+            double n[3], len;
+            do {
+                for (int k = 0; k < 3; k++)
+                    n[k] = rand_in(-1000000, 1000000) / 1e6;
+                len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            } while (len < 0.1 || len > 1);
+            normals[v] = (shade_vec3_q14){(int16_t)lround(n[0] / len * 16384), (int16_t)lround(n[1] / len * 16384),
+                                          (int16_t)lround(n[2] / len * 16384)};
+        }
+        objstate o;
+        memset(&o, 0, sizeof o);
+        shade__object_setup_one(&f, &ob, &o);
+        assert_true(o.light_obj == (ob.material.specular == 0)); /* a specular term keeps the eye's */
+        double r[3][3]; /* view rotation times model rotation, in doubles */
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) {
+                r[i][j] = 0;
+                for (int k = 0; k < 3; k++)
+                    r[i][j] += s.camera.view.rot.m[i][k] / 65536.0 * (ob.model.rot.m[k][j] / 65536.0);
+            }
+        for (int v = 0; v < NV; v++) {
+            rgb[v] = VC_UNLIT_RGB;
+            shade__vertex_shade(&f, &o, &mesh, (uint32_t)v);
+            const double nm[3] = {normals[v].x / 16384.0, normals[v].y / 16384.0, normals[v].z / 16384.0};
+            double ne[3], len = 0;
+            for (int i = 0; i < 3; i++)
+                ne[i] = r[i][0] * nm[0] + r[i][1] * nm[1] + r[i][2] * nm[2], len += ne[i] * ne[i];
+            for (int i = 0; i < 3; i++)
+                ne[i] /= sqrt(len);
+            /* not where N.L is all but 0 for a light with a specular term: the model's gate
+             * there, N.L > 0, turns a whole highlight on or off (R.V need not be small) */
+            int edge = 0;
+            for (int l = 0; l < s.light_count; l++) {
+                const double lw[3] = {lights[l].vec.x / 65536.0, lights[l].vec.y / 65536.0, lights[l].vec.z / 65536.0};
+                double le[3], ll = 0;
+                for (int i = 0; i < 3; i++) {
+                    le[i] = 0;
+                    for (int k = 0; k < 3; k++)
+                        le[i] += s.camera.view.rot.m[i][k] / 65536.0 * lw[k];
+                    ll += le[i] * le[i];
+                }
+                edge |= ob.material.specular != 0 && fabs(ne[0] * le[0] + ne[1] * le[1] + ne[2] * le[2]) < 0.002 * sqrt(ll);
+            }
+            if (edge)
+                continue;
+            const double p[3] = {0, 0, -3};
+            double want[3];
+            ref_illuminate(&s, 0, ne, p, want);
+            const double got[3] = {(rgb[v] & 0x7FFu) / 8.0, (rgb[v] >> 11 & 0x7FFu) / 8.0, (rgb[v] >> 22) / 4.0};
+            for (int c = 0; c < 3; c++) {
+                const double e = fabs(got[c] - want[c]);
+                double *const w = o.light_obj ? &worst_obj : &worst_eye;
+                *w = e > *w ? e : *w;
+                if (e > (o.light_obj ? 0.2 : 1.0))
+                    fail_msg("trial %d vertex %d channel %d: %.3f against %.3f", trial, v, c, got[c], want[c]);
+            }
+            checked++;
+        }
+    }
+    print_message("vertex light: %ld vertices, worst %.3f of an 8-bit step in the mesh's space, %.3f in the eye's\n",
+                  checked, worst_obj, worst_eye);
+}
+
 static void test_pow_plain(void **state)
 {
     (void)state;
@@ -1036,6 +1153,7 @@ int main(void)
         cmocka_unit_test(test_triangle_setup_rgb64),
 #endif
         cmocka_unit_test(test_pdda_by_step),
+        cmocka_unit_test(test_vertex_light_object),
         cmocka_unit_test(test_clipper),
         cmocka_unit_test(test_eye_point),
         cmocka_unit_test(test_vertex_band),
