@@ -294,12 +294,23 @@ static inline __attribute__((always_inline)) uint64_t recip_div_mag(uint64_t a, 
 #endif
 }
 
+/* |n| as unsigned, defined for INT64_MIN too; and quotient q of |n| given n's sign, negated
+ * once more when flip is set. */
+static inline uint64_t recip_mag64(int64_t n)
+{
+    return n < 0 ? 0 - (uint64_t)n : (uint64_t)n;
+}
+
+static inline int64_t recip_flip_sign(int64_t n, int flip, uint64_t q)
+{
+    return (n < 0) != (flip != 0) ? -(int64_t)q : (int64_t)q;
+}
+
 /* n / d, or -n / d when flip, with the one sign test for both (set-up's gradients take the
  * sign of the area too). */
 RECIP_DIV_INLINE int64_t recip_div_flip(int64_t n, int flip, shade_recip r)
 {
-    const uint64_t q = recip_div_mag(n < 0 ? 0 - (uint64_t)n : (uint64_t)n, r);
-    return (n < 0) != (flip != 0) ? -(int64_t)q : (int64_t)q;
+    return recip_flip_sign(n, flip, recip_div_mag(recip_mag64(n), r));
 }
 
 #if defined(__SIZEOF_INT128__) && !defined(__arm__)
@@ -311,9 +322,8 @@ RECIP_DIV_INLINE int64_t recip_div_flip(int64_t n, int flip, shade_recip r)
  * 2^24 pixels or more) take it. */
 static inline __attribute__((always_inline)) int64_t recip_div_flip_m64(int64_t n, int flip, uint64_t M)
 {
-    const uint64_t a = n < 0 ? 0 - (uint64_t)n : (uint64_t)n;
-    const uint64_t q = (uint64_t)(((unsigned __int128)a * M + ((unsigned __int128)1 << 63)) >> 64);
-    return (n < 0) != (flip != 0) ? -(int64_t)q : (int64_t)q;
+    const uint64_t q = (uint64_t)(((unsigned __int128)recip_mag64(n) * M + ((unsigned __int128)1 << 63)) >> 64);
+    return recip_flip_sign(n, flip, q);
 }
 #endif
 

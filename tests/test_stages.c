@@ -992,10 +992,6 @@ static void test_tiny_setup(void **state)
     assert_true(tiny > 10000 && pixels > 10000 && not_tiny > 1000 && direct > 1000);
 }
 
-/* pow_q15 (illum.h) is the plain repeated squaring from the lowest bit, written out here with
- * its product starting at 1 and a squaring after every bit, for every x in q1_15 and shininess
- * 0 to 64 and the largest, 1024: starting the product at the lowest power and stopping at the
- * top bit change nothing. */
 /* Gouraud's vertices lit in the mesh's own space (vertex.c, lights_to_object): each vertex's
  * colour, under random view and model rotations and one or two directional lights, against the
  * float reference's illumination at the eye-space unit normal R n / |R n| (R composed here in
@@ -1112,6 +1108,10 @@ static void test_vertex_light_object(void **state)
                   checked, worst_obj, worst_eye);
 }
 
+/* pow_q15 (illum.h) is the plain repeated squaring from the lowest bit, written out here with
+ * its product starting at 1 and a squaring after every bit, for every x in q1_15 and shininess
+ * 0 to 64 and the largest, 1024: starting the product at the lowest power and stopping at the
+ * top bit change nothing. */
 static void test_pow_plain(void **state)
 {
     (void)state;
