@@ -65,9 +65,8 @@ ALWAYS_INLINE void put_565(uint8_t *px, uint32_t r, uint32_t g, uint32_t b)
  * true step of two pixels, hi 2^32 + lo + D 2^32 + D = (hi + D) 2^32 + (lo + D), whose halves
  * are the next pair's exactly as long as lo + D lies in [0, 2^32), which it does at every
  * pixel of the span (depth stays in range there). Past the span's end the sum may carry,
- * unread. A span of three pixels or more has a true step below 2^31 (its depths differ by
- * less than 2^32 over two steps), so dz as int32 is it; a span of two adds the step once,
- * after its only store. */
+ * unread. The pairs take spans of PAIR_MIN pixels or more, whose true step is below 2^31
+ * (their depths differ by less than 2^32 over two steps), so dz as int32 is it. */
 #if !defined(__arm__) && defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
 #define WIDE_STORES 1
 /* Spans shorter than this take the one-pixel loop: for them the pairs' set-up and odd first

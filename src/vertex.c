@@ -402,23 +402,27 @@ int shade__unit_fast_q14(int64_t x, int64_t y, int64_t z, shade_vec3_q14 *out)
     return 1;
 }
 
+/* Cache entry i lit by the fast model at normal n (made unit there), the lights' directions dir in n's own
+ * space (the eye's, or the mesh's: lights_to_object, where no light has a specular term). */
+PER_VERTEX void lit_fast(frame *f, const objstate *o, shade_vec3_q14 n, const int32_t (*dir)[3], uint32_t i)
+{
+    uint32_t rgb[3]; /* q8_16 with half a step added */
+    phong_fast_lit(&o->fl, dir, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, 2 * n.z, rgb);
+    f->vc_rgb[i] = vc_rgb_from_q16(rgb[0] - 32768u, rgb[1] - 32768u, rgb[2] - 32768u); /* less the half step */
+}
+
 void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint32_t v)
 {
     const uint32_t i = o->first_vertex + v;
     if (o->light_obj) { /* the fast model in the mesh's own space (lights_to_object) */
-        const shade_vec3_q14 n = m->normals[v];
-        uint32_t rgb[3]; /* q8_16 with half a step added */
-        phong_fast_lit(&o->fl, o->dir_obj, 0, 2 * n.x, 2 * n.y, 2 * n.z, 0, rgb);
-        f->vc_rgb[i] = vc_rgb_from_q16(rgb[0] - 32768u, rgb[1] - 32768u, rgb[2] - 32768u); /* less the half step */
+        lit_fast(f, o, m->normals[v], o->dir_obj, i);
         return;
     }
     const shade_vec3_q14 n = eye_normal(o, m->normals[v]);
     if (f->s->shading == SHADE_PHONG) {
         f->vc_n[i] = n;
     } else if (o->phong_fast) { /* directional lights, viewer at infinity: the fast model */
-        uint32_t rgb[3];        /* q8_16 with half a step added */
-        phong_fast_lit(&o->fl, o->fl.dir, o->fl_spec, 2 * n.x, 2 * n.y, 2 * n.z, 2 * n.z, rgb);
-        f->vc_rgb[i] = vc_rgb_from_q16(rgb[0] - 32768u, rgb[1] - 32768u, rgb[2] - 32768u); /* less the half step */
+        lit_fast(f, o, n, o->fl.dir, i);
     } else {
         int64_t e[3];
         shade__eye_point(o, shade__mesh_point(m, v), e);
