@@ -208,6 +208,8 @@ typedef struct rec_head {
     uint8_t kind;
     uint8_t object;
     uint8_t clamp;        /* Gouraud: a vertex is near 0 or 255, keep spans in range */
+    uint8_t plain;        /* a triangle inside the frame's columns and without the clamp: its
+                             rows' spans need no cut and no clamp (span.c, tri_row) */
     int16_t y_last;       /* last row */
     uint8_t flat_px[4];   /* flat: the polygon's pixel as the row holds it (its first bpp bytes),
                              packed once at activation rather than once a span */
@@ -225,8 +227,9 @@ typedef struct tri_rec {
     rec_head h;
     pdda left, right;
     int16_t y_switch;      /* from this row the short side is the edge v1 -> v2 (-1: none) */
-    int16_t y_event;       /* the row after which it switches (y_switch - 1) or ends (h.y_last),
-                              whichever comes first: one test a row for both */
+    int16_t event_rows;    /* rows to go, this one counted, to the row after which it switches
+                              (y_switch - 1) or ends (h.y_last), whichever comes first: one
+                              decrement and test a row for both */
     uint8_t short_left;    /* the short side (v0 -> v1 -> v2) is the left edge */
     int32_t x1, y1, x2, y2;/* v1 and v2, for the switch (q28_4) */
     uint32_t v[];          /* TRI_VALS(nattr) values, depth (q16_16 of z16) first, then the

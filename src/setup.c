@@ -227,7 +227,8 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
         t->y_switch = -1; /* already past it */
     }
     /* h.y_last is set (active.c) */
-    t->y_event = t->y_switch > 0 && t->y_switch - 1 < t->h.y_last ? (int16_t)(t->y_switch - 1) : t->h.y_last;
+    const int32_t y_event = t->y_switch > 0 && t->y_switch - 1 < t->h.y_last ? t->y_switch - 1 : t->h.y_last;
+    t->event_rows = (int16_t)(y_event - row + 1);
 
     /* the planes at the first pixel centre of this row */
     const int32_t ox = 16 * t->left.p + 8 - v0->x_q4, oy = 16 * row + 8 - v0->y_q4;
@@ -263,6 +264,11 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
             t->h.clamp |= (uint32_t)(pv[0].a[c] - CLAMP_MARGIN) > span || (uint32_t)(pv[1].a[c] - CLAMP_MARGIN) > span ||
                           (uint32_t)(pv[2].a[c] - CLAMP_MARGIN) > span;
         }
+    /* its vertices within the frame's columns: then so is every row's span, from the first
+     * pixel centre right of the left edge (at 0 or more) to the last left of the right edge
+     * (at w - 1 or less), on both sides of the switch, so the walker cuts none */
+    const int32_t xlo = v0->x_q4 < v1->x_q4 ? v0->x_q4 : v1->x_q4, xhi = v0->x_q4 > v1->x_q4 ? v0->x_q4 : v1->x_q4;
+    t->h.plain = !t->h.clamp && (xlo < v2->x_q4 ? xlo : v2->x_q4) >= 0 && (xhi > v2->x_q4 ? xhi : v2->x_q4) <= 16 * f->w;
 #if TRI_RGB64
     if (na == 3 && tri_rgb64(f, t->h.clamp)) /* values, steps and row increments: each as one number */
         _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++) {

@@ -527,9 +527,10 @@ ALWAYS_INLINE void fill_rgb64(frame *f, rowacc *acc, int32_t x, int32_t n, uint3
 /* One row of a triangle with na attributes: the span between its edges from the values where
  * they stand (read straight from the record, so that nothing is held across the pixel loop),
  * then the step down, and at its event row the switch to the lower short edge or, after its
- * last row, 1: retire it. rgb64: its channels are one number (TRI_RGB64). */
+ * last row, 1: retire it. rgb64: its channels are one number (TRI_RGB64); plain: its h.plain,
+ * so that no span is cut. */
 ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, int32_t y, unsigned na, shade_shading mode,
-                          shade_format fmt, unsigned bpp, int rgb64)
+                          shade_format fmt, unsigned bpp, int rgb64, int plain)
 {
     const int32_t first = t->left.p, end = t->right.p;
     const int32_t x1 = end > f->w ? f->w : end;
@@ -542,7 +543,10 @@ ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, in
 #if TRI_RGB64
         /* the same as below with depth and the one number (frame.h) */
         const uint64_t c = rgb64_get(v + 1), dc = rgb64_get(gx + 1);
-        if (first >= 0 && first < x1) {
+        if (plain) {
+            if (first < end)
+                fill_rgb64(f, acc, first, end - first, v[0], gx[0], c, dc);
+        } else if (first >= 0 && first < x1) {
             fill_rgb64(f, acc, first, x1 - first, v[0], gx[0], c, dc);
         } else if (first < x1 && x1 > 0) {
             const uint32_t in = (uint32_t)-first;
@@ -557,7 +561,10 @@ ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, in
         }
 #endif
     } else {
-        if (first >= 0 && first < x1) {
+        if (plain) {
+            if (first < end)
+                fill(f, acc, lc, &t->h, first, end - first, v, mode, fmt, bpp);
+        } else if (first >= 0 && first < x1) {
             fill(f, acc, lc, &t->h, first, x1 - first, v, mode, fmt, bpp);
         } else if (first < x1 && x1 > 0) { /* cut off at the frame's left: the values at pixel 0 */
             const uint32_t in = (uint32_t)-first;
@@ -576,12 +583,12 @@ ALWAYS_INLINE int tri_row(frame *f, rowacc *acc, light_cache *lc, tri_rec *t, in
         }
     }
     (void)pdda_step(&t->right);
-    if (y != t->y_event)
+    if (--t->event_rows != 0)
         return 0;
     if (y == t->h.y_last)
         return 1; /* done: retire it */
     shade__tri_switch(f, t, y + 1); /* past the middle vertex: the short side goes on along v1 -> v2 */
-    t->y_event = t->h.y_last;
+    t->event_rows = (int16_t)(t->h.y_last - y);
     return 0;
 }
 
@@ -885,17 +892,22 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
     /* the triangles, the tiny ones, then the n-gons: three lists (active.c); link is the
      * place that holds the next record's number, so that a finished one leaves by one store */
     uint16_t *link = &f->head_rec;
-    for (uint16_t i = *link; i != NIL; i = *link) {
+    for (uint16_t i = *link; i != NIL;) {
         tri_rec *t = rec_in(pool, mode, i);
         int done; /* its last row: retire it */
-        if (TRI_RGB64 && mode == SHADE_GOURAUD && fmt == SHADE_RGB565 && !t->h.clamp)
-            done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 1);
+        const int rgb64 = TRI_RGB64 && mode == SHADE_GOURAUD && fmt == SHADE_RGB565;
+        if (t->h.plain) /* most: no cut, no clamp */
+            done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, rgb64, 1);
+        else if (rgb64 && !t->h.clamp)
+            done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 1, 0);
         else
-            done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 0);
+            done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 0, 0);
+        const uint16_t next = t->h.next;
         if (done)
             rec_unlink(f, link, (rec_head *)t, i);
         else
             link = &t->h.next;
+        i = next;
     }
     if (f->head_tiny != NIL) /* depth-tested anyway: after the triangles, whose spans they
                                 would push into the tested loops */

@@ -267,6 +267,61 @@ static void test_triangle_setup_rgb64(void **state)
 }
 #endif
 
+/* A triangle set up as plain (tri_rec's h.plain: the walker cuts none of its spans) has every
+ * row's span inside the frame's columns, stepped as the walker steps it (span.c, tri_row) down
+ * every row, across the switch; and many triangles that reach past either side are not. */
+static void test_triangle_plain(void **state)
+{
+    (void)state;
+    frame f;
+    shade_scene s;
+    make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
+    f.format = SHADE_RGB888;
+    for (int k = 0; k < 3; k++)
+        f.chan_max[k] = INTENSITY_MAX;
+    _Alignas(8) uint8_t mem[256];
+    tri_rec *t = (tri_rec *)(void *)mem;
+    const int32_t full[3] = {INTENSITY_MAX, INTENSITY_MAX, INTENSITY_MAX};
+    int plain = 0, cut = 0, rows = 0;
+    for (int trial = 0; trial < 20000; trial++) {
+        pvert v[3];
+        if (!random_triangle(v, full))
+            continue;
+        int32_t ymin = v[0].y_q4, ymax = v[0].y_q4;
+        for (int k = 1; k < 3; k++)
+            ymin = v[k].y_q4 < ymin ? v[k].y_q4 : ymin, ymax = v[k].y_q4 > ymax ? v[k].y_q4 : ymax;
+        const int32_t row = first_row(ymin) < 0 ? 0 : first_row(ymin);
+        const int32_t last = last_row(ymax) > 239 ? 239 : last_row(ymax);
+        if (row > last)
+            continue;
+        memset(mem, 0, sizeof mem);
+        t->h.y_last = (int16_t)last;
+        shade__tri_setup(&f, t, v, row);
+        int outside = 0;
+        for (int32_t y = row;; y++) {
+            const int32_t first = t->left.p, end = t->right.p;
+            if (first < end) {
+                outside |= first < 0 || end > 320;
+                if (t->h.plain)
+                    assert_true(first >= 0 && end <= 320);
+                rows += t->h.plain;
+            }
+            (void)pdda_step(&t->left);
+            (void)pdda_step(&t->right);
+            if (--t->event_rows != 0)
+                continue;
+            if (y == last)
+                break;
+            shade__tri_switch(&f, t, y + 1);
+            t->event_rows = (int16_t)(last - y);
+        }
+        plain += t->h.plain, cut += outside;
+        assert_true(!(t->h.plain && t->h.clamp));
+    }
+    print_message("plain triangles: %d, %d rows inside the frame; %d others cut at its sides\n", plain, rows, cut);
+    assert_true(plain > 1000 && cut > 1000);
+}
+
 /* An object of one point (the eye-point and band tests set its transform themselves). */
 static void one_point_object(shade_mesh *mesh, shade_object *ob, const shade_vec3 *pos)
 {
@@ -1149,6 +1204,7 @@ int main(void)
         cmocka_unit_test(test_tiny_cover),
         cmocka_unit_test(test_tiny_setup),
         cmocka_unit_test(test_triangle_setup),
+        cmocka_unit_test(test_triangle_plain),
 #if TRI_RGB64
         cmocka_unit_test(test_triangle_setup_rgb64),
 #endif
