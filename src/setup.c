@@ -267,8 +267,8 @@ static inline __attribute__((always_inline)) void tri_setup_body(const frame *f,
     /* its vertices within the frame's columns: then so is every row's span, from the first
      * pixel centre right of the left edge (at 0 or more) to the last left of the right edge
      * (at w - 1 or less), on both sides of the switch, so the walker cuts none */
-    const int32_t xlo = v0->x_q4 < v1->x_q4 ? v0->x_q4 : v1->x_q4, xhi = v0->x_q4 > v1->x_q4 ? v0->x_q4 : v1->x_q4;
-    t->h.plain = !t->h.clamp && (xlo < v2->x_q4 ? xlo : v2->x_q4) >= 0 && (xhi > v2->x_q4 ? xhi : v2->x_q4) <= 16 * f->w;
+    const uint32_t w_q4 = 16u * f->w; /* x in [0, w_q4]: one unsigned compare each */
+    t->h.plain = !t->h.clamp && (uint32_t)v0->x_q4 <= w_q4 && (uint32_t)v1->x_q4 <= w_q4 && (uint32_t)v2->x_q4 <= w_q4;
 #if TRI_RGB64
     if (na == 3 && tri_rgb64(f, t->h.clamp)) /* values, steps and row increments: each as one number */
         _Pragma("GCC unroll 3") for (unsigned k = 0; k < 3; k++) {
