@@ -896,7 +896,9 @@ ALWAYS_INLINE void walk(frame *f, int32_t y, unsigned na, shade_shading mode, sh
         tri_rec *t = rec_in(pool, mode, i);
         int done; /* its last row: retire it */
         const int rgb64 = TRI_RGB64 && mode == SHADE_GOURAUD && fmt == SHADE_RGB565;
-        if (mode != SHADE_PHONG && t->h.plain) /* most: no cut, no clamp */
+        /* most: no cut, no clamp (Phong's third copy of the row measured worse: its specular
+         * frame +2 %, the registers its loops need) */
+        if (mode != SHADE_PHONG && t->h.plain)
             done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, rgb64, 1);
         else if (rgb64 && !t->h.clamp)
             done = tri_row(f, &acc, &lc, t, y, na, mode, fmt, bpp, 1, 0);
