@@ -115,6 +115,15 @@ static void make_frame(frame *f, shade_scene *s, uint16_t w, uint16_t h, shade_s
     f->proj_ky = shade__proj_scale(h, s->camera.tan_half_y);
 }
 
+/* The frame's pixel format, and each channel's full scale as the raster steps it (as
+ * shade__frame_start sets them). */
+static void set_format(frame *f, shade_format fmt)
+{
+    f->format = fmt;
+    for (int k = 0; k < 3; k++)
+        f->chan_max[k] = (fmt == SHADE_RGB565 ? (k == 1 ? 63 : 31) : 255) * SHADE_ONE_Q16;
+}
+
 /* The plane through three vertices, evaluated in doubles. */
 static double plane_at(const pvert *v, int k, double x, double y)
 {
@@ -276,9 +285,7 @@ static void test_triangle_plain(void **state)
     frame f;
     shade_scene s;
     make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
-    f.format = SHADE_RGB888;
-    for (int k = 0; k < 3; k++)
-        f.chan_max[k] = INTENSITY_MAX;
+    set_format(&f, SHADE_RGB888);
     _Alignas(8) uint8_t mem[256];
     tri_rec *t = (tri_rec *)(void *)mem;
     const int32_t full[3] = {INTENSITY_MAX, INTENSITY_MAX, INTENSITY_MAX};
@@ -960,8 +967,7 @@ static void test_tiny_setup(void **state)
     frame f;
     shade_scene s;
     make_frame(&f, &s, 320, 240, SHADE_GOURAUD);
-    f.format = SHADE_RGB565;
-    f.chan_max[0] = f.chan_max[2] = 31 * SHADE_ONE_Q16, f.chan_max[1] = 63 * SHADE_ONE_Q16;
+    set_format(&f, SHADE_RGB565);
     _Alignas(8) uint8_t mem[256];
     tiny_rec *t = (tiny_rec *)(void *)mem;
     assert_true(sizeof(tiny_rec) <= shade__rec_stride(SHADE_GOURAUD) && sizeof(tiny_rec) <= shade__rec_stride(SHADE_FLAT));
