@@ -369,6 +369,19 @@ PER_VERTEX shade_vec3_q14 eye_normal(const objstate *o, shade_vec3_q14 n)
     return out;
 }
 
+/* A mesh's own normal made unit, for the fast model in the mesh's space (lit_fast): most are
+ * unit already (to the same length check as eye_normal's), and one that is not (a caller's
+ * data: the length may be anything from 0 to 2 sqrt 3) would wrap phong_fast's squared
+ * length or overflow its products. */
+PER_VERTEX shade_vec3_q14 object_normal(shade_vec3_q14 n)
+{
+    const uint32_t len2 = (uint32_t)(n.x * n.x) + (uint32_t)(n.y * n.y) + (uint32_t)(n.z * n.z); /* q4_28 */
+    if (len2 > (1u << 28) - (1u << 17) && len2 < (1u << 28) + (1u << 17))
+        return n;
+    shade_unit_q14(n.x, n.y, n.z, &n);
+    return n;
+}
+
 shade_vec3_q14 shade__eye_normal(const objstate *o, shade_vec3_q14 n)
 {
     return eye_normal(o, n);
@@ -415,7 +428,7 @@ void shade__vertex_shade(frame *f, const objstate *o, const shade_mesh *m, uint3
 {
     const uint32_t i = o->first_vertex + v;
     if (o->light_obj) { /* the fast model in the mesh's own space (lights_to_object) */
-        lit_fast(f, o, m->normals[v], o->dir_obj, i);
+        lit_fast(f, o, object_normal(m->normals[v]), o->dir_obj, i);
         return;
     }
     const shade_vec3_q14 n = eye_normal(o, m->normals[v]);

@@ -209,6 +209,47 @@ static void test_slivers_and_degenerates(void **state)
     assert_true(st.polygons_skipped >= 3);
 }
 
+/* Normals a caller gives at any length, from one unit in the last place to 2 sqrt 3 (the mesh
+ * API asks for unit ones): each is taken for its direction, as the float reference takes it,
+ * in every mode and through each lighting path (a matte Gouraud mesh is lit in its own
+ * space, where a long normal once wrapped the squared length and a short one overflowed). */
+static void test_non_unit_normals(void **state)
+{
+    (void)state;
+    static const double p[][3] = {
+        {-1.2, -0.8, -2}, {0, -0.8, -2}, {0, 0, -2},  {-1.2, -0.8, -2}, {0, 0, -2},  {-1.2, 0, -2},
+        {0, -0.8, -2},    {1.2, -0.8, -2}, {1.2, 0, -2}, {0, -0.8, -2},  {1.2, 0, -2}, {0, 0, -2},
+        {-1.2, 0, -2},    {0, 0, -2},    {0, 0.8, -2}, {-1.2, 0, -2},  {0, 0.8, -2}, {-1.2, 0.8, -2},
+        {0, 0, -2},       {1.2, 0, -2},  {1.2, 0.8, -2}, {0, 0, -2},    {1.2, 0.8, -2}, {0, 0.8, -2},
+    };
+    static const double scale[] = {1.0 / 16384, 7.0 / 16384, 0.01, 0.3, 1.3, 1.99};
+    for (int trial = 0; trial < 24; trial++) {
+        tri_scene t;
+        make_tris(&t, p, 8, 0);
+        for (int i = 0; i < 24; i++) { /* a direction towards the viewer's side, at a length */
+            double d[3] = {(double)(rnd() % 2001) / 1000 - 1, (double)(rnd() % 2001) / 1000 - 1, 0.3 + (double)(rnd() % 1000) / 1000};
+            const double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            const double k = scale[(unsigned)(i + trial) % 6] * 16384 / len;
+            int16_t q[3];
+            for (int c = 0; c < 3; c++) {
+                const double v = floor(d[c] * k + 0.5);
+                q[c] = (int16_t)(v > 32767 ? 32767 : v < -32768 ? -32768 : v);
+            }
+            if (q[2] == 0)
+                q[2] = 1; /* no zero normal: it has no direction */
+            t.nrm[i] = (shade_vec3_q14){q[0], q[1], q[2]};
+        }
+        t.nrm[trial] = (shade_vec3_q14){32767, 32767, 32767}; /* the longest there is */
+        t.s.shading = (shade_shading)(trial % 3);
+        t.o.material.specular = trial % 6 < 3 ? 0 : SHADE_ONE_Q16 / 2; /* matte, then shiny */
+        t.o.material.shininess = 8;
+        t.light.vec = (shade_vec3){SHADE_ONE_Q16 / 2, SHADE_ONE_Q16 / 3, SHADE_ONE_Q16};
+        uint32_t covered;
+        against_reference(&t.s, &covered);
+        assert_true(covered > W * H / 3);
+    }
+}
+
 static void test_maximal_coordinates(void **state)
 {
     (void)state;
@@ -358,6 +399,7 @@ int main(void)
         cmocka_unit_test(test_behind_camera),
         cmocka_unit_test(test_far_off_screen),
         cmocka_unit_test(test_slivers_and_degenerates),
+        cmocka_unit_test(test_non_unit_normals),
         cmocka_unit_test(test_maximal_coordinates),
         cmocka_unit_test(test_work_area_and_errors),
         cmocka_unit_test(test_random_garbage),
