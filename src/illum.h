@@ -47,7 +47,13 @@ static inline uint32_t rsqrt_near_unit_q16(uint32_t len2_q30)
         const uint32_t sq = (uint32_t)(u * u) >> 2;          /* e^2 in q38, < 2^30 */
         return (uint32_t)(65536 + shade_asr(t, 15)) + ((3u * sq) >> 25); /* 1 + e/2 + 3 e^2 / 8 */
     }
-    return shade_rsqrt_q28(len2_q30 >> 2);
+    /* from all of len2's bits: read as q4_28 it is 4 |n|^2, so the root's reciprocal is half.
+     * len2 / 4 would drop the low ones, which for a normal a few units in the last place
+     * long (where two far apart meet) are all it has: its squared length 6 was read as 4,
+     * and N.L came out 1.06. (Keeping len2 / 4 above 2^28 cost the Phong loops 2 % in
+     * registers; this costs nothing, and moves under 50 pixels of a model's Phong frame by
+     * one step.) */
+    return 2 * shade_rsqrt_q28(len2_q30);
 }
 
 /* The largest x (q1_15) with pow_q15(x, n) = 0: pow_q15 only grows with x, so a search. */
@@ -103,10 +109,12 @@ ILLUM_INLINE void phong_fast(const fast_lights *fl, const int32_t (*dir)[3], uns
         const int32_t ndotl = (int32_t)((dot * k) >> 31); /* N.L, q1_15 */
         if (ndotl <= 0)
             continue;
-        const int32_t ndotl_q14 = (ndotl + 1) >> 1;
-        c0 += (fl->diffuse[i][0] * ndotl_q14) >> 6;
-        c1 += (fl->diffuse[i][1] * ndotl_q14) >> 6;
-        c2 += (fl->diffuse[i][2] * ndotl_q14) >> 6;
+        /* N.L may pass 1 by the root's error (2^-14), and the largest coefficient (2^17 - 1)
+         * times a little over 2^14 passes 2^31: the products unsigned, where they fit */
+        const uint32_t ndotl_q14 = (uint32_t)(ndotl + 1) >> 1;
+        c0 += (int32_t)(((uint32_t)fl->diffuse[i][0] * ndotl_q14) >> 6);
+        c1 += (int32_t)(((uint32_t)fl->diffuse[i][1] * ndotl_q14) >> 6);
+        c2 += (int32_t)(((uint32_t)fl->diffuse[i][2] * ndotl_q14) >> 6);
         if (spec && fl->has_specular[i]) {
             const int32_t nzu = (int32_t)((nz_eye * k) >> 16);      /* N.z, q1_15 */
             const int32_t rv = ((ndotl * nzu) >> 14) - fl->dir[i][2]; /* R.V, q1_15 */

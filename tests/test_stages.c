@@ -1169,6 +1169,65 @@ static void test_vertex_light_object(void **state)
                   checked, worst_obj, worst_eye);
 }
 
+/* phong_fast (illum.h) at normals of any length up to 1, as interpolation makes them where
+ * vertex normals far apart meet: N.L from the normal's own direction, against doubles, within
+ * the reciprocal root's 2^-14 (and the floors), for the largest diffuse coefficient too. A
+ * normal a few units in the last place long once had its squared length read as a quarter
+ * (its low bits dropped), came out 6 % bright, and overflowed the product at that coefficient. */
+static void test_phong_fast_short_normals(void **state)
+{
+    (void)state;
+    uint64_t seed = 0x5DEECE66Du;
+    fast_lights fl;
+    memset(&fl, 0, sizeof fl);
+    fl.count = 1;
+    fl.shininess = 1;
+    const int32_t coef[3] = {131071, 65280, 1000}; /* the largest (light.c), full scale, small */
+    double worst = 0;
+    for (int trial = 0; trial < 200000; trial++) {
+        /* a direction, a length of 2^-15 to 1 (q1_15: 1 unit to 2^15), log-uniform */
+        double d[3], len = 0;
+        for (int c = 0; c < 3; c++) {
+            d[c] = (double)(tu_rand64(&seed) % 20001) / 10000 - 1;
+            len += d[c] * d[c];
+        }
+        len = sqrt(len);
+        if (len < 1e-3)
+            continue;
+        const double size = pow(2.0, (double)(tu_rand64(&seed) % 15001) / 1000);
+        int32_t n[3];
+        for (int c = 0; c < 3; c++)
+            n[c] = (int32_t)floor(d[c] / len * size + 0.5);
+        if (n[0] == 0 && n[1] == 0 && n[2] == 0)
+            continue;
+        /* the light along the normal's own direction, or near it */
+        const double nl = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+        double l[3], ll = 0;
+        for (int c = 0; c < 3; c++) {
+            l[c] = n[c] / nl + (trial & 1 ? (double)(tu_rand64(&seed) % 2001) / 10000 - 0.1 : 0);
+            ll += l[c] * l[c];
+        }
+        for (int c = 0; c < 3; c++) {
+            fl.dir[0][c] = (int32_t)floor(l[c] / sqrt(ll) * 32768 + 0.5);
+            fl.diffuse[0][c] = coef[c];
+        }
+        uint32_t rgb[3];
+        phong_fast(&fl, fl.dir, 1, 0, n[0], n[1], n[2], n[2], rgb);
+        const double ndotl = ((double)n[0] * fl.dir[0][0] + (double)n[1] * fl.dir[0][1] + (double)n[2] * fl.dir[0][2]) / (nl * 32768);
+        for (int c = 0; c < 3; c++) {
+            double want = ndotl > 0 ? coef[c] * 256.0 * ndotl : 0;
+            want = (want > 255.0 * 65536 ? 255.0 * 65536 : want) + 32768;
+            const double err = fabs((double)rgb[c] - want);
+            const double tol = coef[c] * 256.0 / 8192 + 512; /* 2^-13 of the term, and the floors */
+            if (err > tol)
+                fail_msg("n (%d, %d, %d), L (%d, %d, %d), coefficient %d: %u, want %.0f", n[0], n[1], n[2],
+                         fl.dir[0][0], fl.dir[0][1], fl.dir[0][2], coef[c], rgb[c], want);
+            worst = err / (coef[c] * 256.0) > worst ? err / (coef[c] * 256.0) : worst;
+        }
+    }
+    print_message("phong_fast at normals 2^-15 to 1 long: worst error %.2g of the diffuse term\n", worst);
+}
+
 /* pow_q15 (illum.h) is the plain repeated squaring from the lowest bit, written out here with
  * its product starting at 1 and a squaring after every bit, for every x in q1_15 and shininess
  * 0 to 64 and the largest, 1024: starting the product at the lowest power and stopping at the
@@ -1206,6 +1265,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_dda_exact),
+        cmocka_unit_test(test_phong_fast_short_normals),
         cmocka_unit_test(test_pow_plain),
         cmocka_unit_test(test_tiny_cover),
         cmocka_unit_test(test_tiny_setup),
