@@ -106,10 +106,12 @@ void shade_illuminate(const shade_lighting *l, shade_vec3 n, shade_vec3 p, int32
         const int32_t ndotl = dot_q16(n, *ld);
         if (ndotl <= 0)
             continue;
-        const int32_t ndotl_q14 = (ndotl + 2) >> 2;
-        r += (li->diffuse_q8[0] * ndotl_q14) >> 6;
-        g += (li->diffuse_q8[1] * ndotl_q14) >> 6;
-        b += (li->diffuse_q8[2] * ndotl_q14) >> 6;
+        /* N.L may pass 1 by the normal's rounding, and the largest coefficient (COEF_Q8_MAX)
+         * times a little over 2^14 passes 2^31: the products unsigned, where they fit */
+        const uint32_t ndotl_q14 = (uint32_t)(ndotl + 2) >> 2;
+        r += (int32_t)(((uint32_t)li->diffuse_q8[0] * ndotl_q14) >> 6);
+        g += (int32_t)(((uint32_t)li->diffuse_q8[1] * ndotl_q14) >> 6);
+        b += (int32_t)(((uint32_t)li->diffuse_q8[2] * ndotl_q14) >> 6);
         if (li->specular_q8[0] | li->specular_q8[1] | li->specular_q8[2]) {
             /* R.V with R = 2(N.L)N - L */
             const int32_t rv =

@@ -331,7 +331,12 @@ ALWAYS_INLINE void phong_pixel(uint8_t *px, shade_format fmt, const objstate *o,
     const int32_t nx = shade_asr((int32_t)ax + 8192, 14), ny = shade_asr((int32_t)ay + 8192, 14),
                   nz = shade_asr((int32_t)az + 8192, 14);
     const uint64_t len2 = (uint64_t)((int64_t)nx * nx + (int64_t)ny * ny + (int64_t)nz * nz);
-    const int64_t k = shade_rsqrt_q28((uint32_t)(len2 >> 4)); /* |n| <= 1: fits */
+    /* |n| <= 1, so len2 / 16 fits q4_28; a normal under a quarter long (where two far apart
+     * meet) takes all of len2's bits, read as q4_28 16 |n|^2 so the root's reciprocal a
+     * quarter: len2 / 16 would drop the low ones, all that a few units in the last place
+     * have (and N.L would come out past 1) */
+    const int small = len2 < (1u << 28);
+    const int64_t k = (int64_t)shade_rsqrt_q28(small ? (uint32_t)len2 : (uint32_t)(len2 >> 4)) << (small ? 2 : 0);
     const shade_vec3 nn = {(int32_t)shade_round_shift(nx * k, 16), (int32_t)shade_round_shift(ny * k, 16),
                            (int32_t)shade_round_shift(nz * k, 16)};
     const shade_vec3 p = {(int32_t)px3, (int32_t)py3, (int32_t)pz3};

@@ -250,6 +250,53 @@ static void test_non_unit_normals(void **state)
     }
 }
 
+/* Phong's general model (a point light) where a triangle's vertex normals point opposite
+ * ways, so that the interpolated normal passes through zero length inside it, with the
+ * largest diffuse coefficient: a normal a few units in the last place long once had its
+ * length read short, N.L came out past 1, and the product overflowed (a pixel went black).
+ * No covered pixel may fall below the ambient term, pass the model's N.L = 1, or take an
+ * undefined product (UBSan). */
+static void test_vanishing_normals(void **state)
+{
+    (void)state;
+    static const double p[][3] = {{-1.4, -1.0, -2}, {1.4, -1.0, -2}, {1.4, 1.0, -2}, {-1.4, -1.0, -2}, {1.4, 1.0, -2}, {-1.4, 1.0, -2}};
+    uint32_t dark = 0, bright = 0, lit = 0;
+    for (int trial = 0; trial < 128; trial++) {
+        const int strong = trial < 64; /* the largest coefficient, then half of full scale */
+        tri_scene t;
+        make_tris(&t, p, 2, 0);
+        /* one direction a little off axis, and its opposite, in turn */
+        const int16_t nx = (int16_t)((int)(rnd() % 2001) - 1000), ny = (int16_t)((int)(rnd() % 2001) - 1000);
+        for (int i = 0; i < 6; i++) {
+            const int16_t sg = (int16_t)((i + trial) % 2 ? 1 : -1);
+            t.nrm[i] = (shade_vec3_q14){(int16_t)(sg * nx), (int16_t)(sg * ny), (int16_t)(sg * 16300)};
+        }
+        for (int i = 0; i < 6; i++)
+            t.pos[i].x += (int32_t)(rnd() % 4096); /* the zero crossing lands anywhere */
+        t.s.shading = SHADE_PHONG;
+        const shade_q16 il = strong ? 4 * SHADE_ONE_Q16 : SHADE_ONE_Q16 / 2;
+        t.light = (shade_light){SHADE_LIGHT_POINT, {0, 0, 0}, {il, il, il}};
+        t.o.material = scene_material(1.0, 1.0, 1.0, 0.1, 1.0, 0.0, 1); /* kd C Il past the largest coefficient */
+        t.s.ambient = (shade_rgb){SHADE_ONE_Q16, SHADE_ONE_Q16, SHADE_ONE_Q16};
+        host_image img = {0};
+        shade_stats st;
+        assert_int_equal(fu_render(&t.s, W, H, SHADE_RGB888, &img, &st), SHADE_OK);
+        for (uint32_t i = 0; i < (uint32_t)W * H; i++) {
+            const uint8_t *px = img.pixels + 3 * i;
+            if (px[0] == 255 && px[1] == 0 && px[2] == 255)
+                continue; /* the background */
+            dark += px[0] < 25 || px[1] < 25 || px[2] < 25; /* ambient 0.1 of 255 */
+            bright += !strong && (px[0] > 154 || px[1] > 154 || px[2] > 154); /* 0.1 + 0.5 N.L */
+            lit++;
+        }
+        image_free(&img);
+    }
+    print_message("  %u pixels drawn, %u below the ambient term, %u past N.L = 1\n", lit, dark, bright);
+    assert_true(lit > 128u * W * H / 2);
+    assert_int_equal(dark, 0);
+    assert_int_equal(bright, 0);
+}
+
 static void test_maximal_coordinates(void **state)
 {
     (void)state;
@@ -400,6 +447,7 @@ int main(void)
         cmocka_unit_test(test_far_off_screen),
         cmocka_unit_test(test_slivers_and_degenerates),
         cmocka_unit_test(test_non_unit_normals),
+        cmocka_unit_test(test_vanishing_normals),
         cmocka_unit_test(test_maximal_coordinates),
         cmocka_unit_test(test_work_area_and_errors),
         cmocka_unit_test(test_random_garbage),
