@@ -376,17 +376,23 @@ ALWAYS_INLINE uint32_t phong_loop(uint8_t *px, uint32_t *zr, int32_t n, uint32_t
     return fresh;
 }
 
-/* Keeps a stepped intensity inside [0, max] at both ends of the span, so no pixel between can
- * leave it either (rounding can push an end a few units out). */
-static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
+/* Keeps a stepped value inside [lo, hi] at both ends of the span, so no pixel between can
+ * leave it either (rounding can push an end a few units out; a sliver whose gradients were
+ * cut to range, far more). */
+static void keep_between(uint32_t *a, uint32_t *da, int32_t n, int32_t lo, int32_t hi)
 {
     const int64_t a0s = (int32_t)*a, end = a0s + (int64_t)(int32_t)*da * (n - 1);
-    if (a0s >= 0 && a0s <= max && end >= 0 && end <= max)
+    if (a0s >= lo && a0s <= hi && end >= lo && end <= hi)
         return;
-    const int64_t a0 = a0s < 0 ? 0 : a0s > max ? max : a0s;
-    const int64_t a1 = end < 0 ? 0 : end > max ? max : end;
+    const int64_t a0 = a0s < lo ? lo : a0s > hi ? hi : a0s;
+    const int64_t a1 = end < lo ? lo : end > hi ? hi : end;
     *a = (uint32_t)a0;
     *da = n > 1 ? (uint32_t)(int32_t)((a1 - a0) / (n - 1)) : 0; /* rare: only when an end strayed */
+}
+
+static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
+{
+    keep_between(a, da, n, 0, max);
 }
 
 /* Whether a Gouraud span's intensities lie in [0, full scale] at both its ends (v: fill's
@@ -459,6 +465,14 @@ ALWAYS_INLINE void fill_body(frame *f, rowacc *acc, light_cache *lc, const rec_h
             acc->tfresh += gouraud_loop(px, zr, n, z, dz, a[0], a[1], a[2], da[0], da[1], da[2], fmt, bpp, 1);
         }
     } else { /* the test costs little here */
+        uint32_t c[2 * TRI_VALS(6)];
+        if (h->clamp) { /* a sliver's gradients cut to range: its normal's components back
+                           inside [-1, 1] (q2_30), where phong_fast's products fit */
+            memcpy(c, v, sizeof c);
+            for (unsigned k = 1; k <= 3; k++)
+                keep_between(&c[k], &c[nv + k], n, -(1 << 30), 1 << 30);
+            a = c + 1, da = c + nv + 1;
+        }
         acc->tested += (uint32_t)n;
         acc->tfresh += phong_loop(px, zr, n, z, dz, a, da, &f->obj[h->object], h->object, lc, fmt, bpp);
     }

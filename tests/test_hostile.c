@@ -297,6 +297,63 @@ static void test_vanishing_normals(void **state)
     assert_int_equal(bright, 0);
 }
 
+/* Phong on needles 2,000 pixels long that end in a column of pixel centres: the apex far
+ * above the frame a sixteenth of a pixel or two to the right of the column, the base a
+ * vertical edge on it (a left edge, so its centres are covered: the top-left rule), each
+ * corner's normal its own. Their normals' gradients pass the range set-up allows and are
+ * cut to it, so at the few covered centres the plane strays far past [-1, 1] (the libFuzzer
+ * scene harness found one at 1.8), where the fast model's squared length wrapped and its
+ * products overflowed. No pixel may fall below the ambient term or pass the model's
+ * brightest (nor take an undefined step: UBSan). */
+static void test_phong_needles(void **state)
+{
+    (void)state;
+    uint32_t bad = 0, lit = 0;
+    for (int trial = 0; trial < 200; trial++) {
+        tri_scene t;
+        static const double zero[63][3];
+        make_tris(&t, zero, 21, 0);
+        for (int i = 0; i < 21; i++) {
+            /* screen q4: at z = -1 a q4 unit is 64 of q16_16 (W / 2 / tan_half_x = H / 2 /
+             * tan_half_y = 64 pixels a unit), x from the left, y down from the top */
+            const int32_t cx = 16 * (int32_t)(rnd() % W) + 8, row = (int32_t)(rnd() % (H - 6));
+            const int32_t q[3][2] = {{cx + 1 + (int32_t)(rnd() % 3), -30000 - (int32_t)(rnd() % 2000)},
+                                     {cx, 16 * row + 8 - (int32_t)(rnd() % 8)},
+                                     {cx, 16 * (row + 4) + 9 + (int32_t)(rnd() % 8)}};
+            for (int k = 0; k < 3; k++) {
+                t.pos[3 * i + k] = (shade_vec3){64 * (q[k][0] - 16 * W / 2), 64 * (16 * H / 2 - q[k][1]), -SHADE_ONE_Q16};
+                double d[3], len = 0;
+                for (int j = 0; j < 3; j++) {
+                    d[j] = (double)(rnd() % 2001) / 1000 - 1;
+                    len += d[j] * d[j];
+                }
+                len = sqrt(len) + 1e-9;
+                t.nrm[3 * i + k] = (shade_vec3_q14){(int16_t)(d[0] / len * 16383), (int16_t)(d[1] / len * 16383),
+                                                    (int16_t)(d[2] / len * 16383)};
+            }
+        }
+        t.s.shading = SHADE_PHONG;
+        t.s.flags = SHADE_NO_CULL;
+        t.light = (shade_light){trial % 2 ? SHADE_LIGHT_POINT : SHADE_LIGHT_DIRECTIONAL, {0, 0, SHADE_ONE_Q16},
+                                {SHADE_ONE_Q16 / 2, SHADE_ONE_Q16 / 2, SHADE_ONE_Q16 / 2}};
+        t.o.material = scene_material(1.0, 1.0, 1.0, 0.1, 1.0, 0.6, 8); /* 0.1 + 0.5 N.L + 0.3 (R.V)^8 */
+        host_image img = {0};
+        shade_stats st;
+        assert_int_equal(fu_render(&t.s, W, H, SHADE_RGB888, &img, &st), SHADE_OK);
+        for (uint32_t i = 0; i < (uint32_t)W * H; i++) {
+            const uint8_t *px = img.pixels + 3 * i;
+            if (px[0] == 255 && px[1] == 0 && px[2] == 255)
+                continue; /* the background */
+            bad += px[0] < 25 || px[0] > 231; /* 0.1 and 0.9 of 255, less and more a step */
+            lit++;
+        }
+        image_free(&img);
+    }
+    print_message("  %u needle pixels, %u outside the model's range\n", lit, bad);
+    assert_true(lit > 5000);
+    assert_int_equal(bad, 0);
+}
+
 static void test_maximal_coordinates(void **state)
 {
     (void)state;
@@ -448,6 +505,7 @@ int main(void)
         cmocka_unit_test(test_slivers_and_degenerates),
         cmocka_unit_test(test_non_unit_normals),
         cmocka_unit_test(test_vanishing_normals),
+        cmocka_unit_test(test_phong_needles),
         cmocka_unit_test(test_maximal_coordinates),
         cmocka_unit_test(test_work_area_and_errors),
         cmocka_unit_test(test_random_garbage),
