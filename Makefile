@@ -1,4 +1,4 @@
-# scanshade - make, make demo, make test, make bench, make deps, make install, make lib, make clean
+# scanshade - make, make demo, make test, make bench, make deps, make install, make lib, make fuzz, make clean
 #
 # src/   the portable library (integer only, no OS): build/libscanshade.a
 # host/  PC programs and sinks (PNG, capture); tests/ cmocka tests and the float reference.
@@ -157,6 +157,33 @@ test: deps
 	$(MAKE) --no-print-directory test-plain
 	$(MAKE) --no-print-directory test-san
 	@echo "make test: all suites passed (plain and ASan+UBSan)"
+
+# ---- fuzzing: make fuzz [FUZZ_SECONDS=N] (not part of make test) ------------------------------
+# libFuzzer harnesses under ASan + UBSan (tests/fuzz/): scenes from bytes into the renderer,
+# mesh files into the readers and then the renderer, packets into the wire receiver. Each
+# runs FUZZ_SECONDS (default 60) from its corpus in build/fuzz/ (the mesh files of
+# tests/data seed the readers'); a finding stops it and is saved beside the corpus.
+FUZZ_CC      ?= clang
+FUZZ_SECONDS ?= 60
+FUZZ_FLAGS   := -std=c11 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+FUZZ_HOST_mesh := host/obj.c host/stl.c host/ply.c host/meshbuild.c host/shapes.c host/scene.c
+FUZZ_SEEDS_mesh := tests/data
+.PHONY: fuzz fuzz-check
+fuzz-check:
+	@printf 'int LLVMFuzzerTestOneInput(const unsigned char *d, unsigned long n) { return (int)(d[0] * 0 + n * 0); }\n' | \
+	  $(FUZZ_CC) -fsanitize=fuzzer,address,undefined -x c - -o /dev/null 2>/dev/null || \
+	  { echo "fuzz: $(FUZZ_CC) cannot build a libFuzzer target; on Debian/Ubuntu: apt-get install clang libclang-rt-dev" >&2; exit 1; }
+build/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(LIB_SRC) $(wildcard include/scanshade/*.h src/*.h host/*.h host/*.c) | fuzz-check
+	@mkdir -p build/fuzz
+	$(FUZZ_CC) $(FUZZ_FLAGS) $(CPPFLAGS) -Ihost -o $@ $< $(LIB_SRC) $(FUZZ_HOST_$*) -lm
+fuzz: build/fuzz/fuzz_render build/fuzz/fuzz_mesh build/fuzz/fuzz_wire
+	@set -e; for t in render mesh wire; do \
+	  mkdir -p build/fuzz/corpus_$$t build/fuzz/found_$$t; echo "== fuzz_$$t for $(FUZZ_SECONDS) s"; \
+	  build/fuzz/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -timeout=10 -artifact_prefix=build/fuzz/found_$$t/ \
+	    build/fuzz/corpus_$$t $$( [ $$t = mesh ] && echo $(FUZZ_SEEDS_mesh) ) 2>build/fuzz/fuzz_$$t.log || \
+	    { tail -40 build/fuzz/fuzz_$$t.log; echo "fuzz_$$t: a finding, in build/fuzz/found_$$t/" >&2; exit 1; }; \
+	  grep -E '^#[0-9]+.*DONE' build/fuzz/fuzz_$$t.log | tail -1; \
+	done; echo "make fuzz: nothing found"
 
 # ---- firmware: bare-metal Cortex-M images, run end to end in QEMU by make test ------------
 ARM_CC   := arm-none-eabi-gcc
