@@ -250,6 +250,29 @@ static void test_non_unit_normals(void **state)
     }
 }
 
+/* Renders s (make_tris' background) in RGB888: its covered pixels added to *lit, and how
+ * many of them have a channel outside [lo, hi]. */
+static uint32_t covered_outside(const shade_scene *s, uint8_t lo, uint8_t hi, uint32_t *lit)
+{
+    host_image img = {0};
+    shade_stats st;
+    assert_int_equal(fu_render(s, W, H, SHADE_RGB888, &img, &st), SHADE_OK);
+    uint32_t out = 0;
+    for (uint32_t i = 0; i < (uint32_t)W * H; i++) {
+        const uint8_t *px = img.pixels + 3 * i;
+        if (px[0] == 255 && px[1] == 0 && px[2] == 255)
+            continue; /* the background */
+        for (int c = 0; c < 3; c++)
+            if (px[c] < lo || px[c] > hi) {
+                out++;
+                break;
+            }
+        ++*lit;
+    }
+    image_free(&img);
+    return out;
+}
+
 /* Phong's general model (a point light) where a triangle's vertex normals point opposite
  * ways, so that the interpolated normal passes through zero length inside it, with the
  * largest diffuse coefficient: a normal a few units in the last place long once had its
@@ -260,7 +283,7 @@ static void test_vanishing_normals(void **state)
 {
     (void)state;
     static const double p[][3] = {{-1.4, -1.0, -2}, {1.4, -1.0, -2}, {1.4, 1.0, -2}, {-1.4, -1.0, -2}, {1.4, 1.0, -2}, {-1.4, 1.0, -2}};
-    uint32_t dark = 0, bright = 0, lit = 0;
+    uint32_t bad = 0, lit = 0;
     for (int trial = 0; trial < 128; trial++) {
         const int strong = trial < 64; /* the largest coefficient, then half of full scale */
         tri_scene t;
@@ -278,23 +301,12 @@ static void test_vanishing_normals(void **state)
         t.light = (shade_light){SHADE_LIGHT_POINT, {0, 0, 0}, {il, il, il}};
         t.o.material = scene_material(1.0, 1.0, 1.0, 0.1, 1.0, 0.0, 1); /* kd C Il past the largest coefficient */
         t.s.ambient = (shade_rgb){SHADE_ONE_Q16, SHADE_ONE_Q16, SHADE_ONE_Q16};
-        host_image img = {0};
-        shade_stats st;
-        assert_int_equal(fu_render(&t.s, W, H, SHADE_RGB888, &img, &st), SHADE_OK);
-        for (uint32_t i = 0; i < (uint32_t)W * H; i++) {
-            const uint8_t *px = img.pixels + 3 * i;
-            if (px[0] == 255 && px[1] == 0 && px[2] == 255)
-                continue; /* the background */
-            dark += px[0] < 25 || px[1] < 25 || px[2] < 25; /* ambient 0.1 of 255 */
-            bright += !strong && (px[0] > 154 || px[1] > 154 || px[2] > 154); /* 0.1 + 0.5 N.L */
-            lit++;
-        }
-        image_free(&img);
+        /* ambient 0.1 of 255; with half of full scale, 0.1 + 0.5 N.L at most */
+        bad += covered_outside(&t.s, 25, strong ? 255 : 154, &lit);
     }
-    print_message("  %u pixels drawn, %u below the ambient term, %u past N.L = 1\n", lit, dark, bright);
+    print_message("  %u pixels drawn, %u below the ambient term or past N.L = 1\n", lit, bad);
     assert_true(lit > 128u * W * H / 2);
-    assert_int_equal(dark, 0);
-    assert_int_equal(bright, 0);
+    assert_int_equal(bad, 0);
 }
 
 /* Phong on needles 2,000 pixels long that end in a column of pixel centres: the apex far
@@ -337,17 +349,7 @@ static void test_phong_needles(void **state)
         t.light = (shade_light){trial % 2 ? SHADE_LIGHT_POINT : SHADE_LIGHT_DIRECTIONAL, {0, 0, SHADE_ONE_Q16},
                                 {SHADE_ONE_Q16 / 2, SHADE_ONE_Q16 / 2, SHADE_ONE_Q16 / 2}};
         t.o.material = scene_material(1.0, 1.0, 1.0, 0.1, 1.0, 0.6, 8); /* 0.1 + 0.5 N.L + 0.3 (R.V)^8 */
-        host_image img = {0};
-        shade_stats st;
-        assert_int_equal(fu_render(&t.s, W, H, SHADE_RGB888, &img, &st), SHADE_OK);
-        for (uint32_t i = 0; i < (uint32_t)W * H; i++) {
-            const uint8_t *px = img.pixels + 3 * i;
-            if (px[0] == 255 && px[1] == 0 && px[2] == 255)
-                continue; /* the background */
-            bad += px[0] < 25 || px[0] > 231; /* 0.1 and 0.9 of 255, less and more a step */
-            lit++;
-        }
-        image_free(&img);
+        bad += covered_outside(&t.s, 25, 231, &lit); /* 0.1 and 0.9 of 255, less and more a step */
     }
     print_message("  %u needle pixels, %u outside the model's range\n", lit, bad);
     assert_true(lit > 5000);
