@@ -1,9 +1,9 @@
 /* fuzz_render.c - libFuzzer: a scene from the input's bytes (a mesh of up to 24 vertices and
  * 16 polygons, its positions near the origin or anywhere in q16_16, quantised or not, its
- * normals any 16-bit triples, indices now and then out of range; the model's rotation, scale
- * and move, the material, up to four lights, the camera), rendered in any mode and format at
- * up to 80x60 into exactly the work area shade_measure asks for (so ASan sees a byte past
- * it). Checked: a mesh the render takes passes shade_mesh_check; shade_render succeeds in
+ * normals any 16-bit triples, indices now and then out of range; one to three objects of it,
+ * each with its rotation, scale, move and material; up to four lights; the camera), rendered
+ * in any mode and format at up to 80x60 into exactly the work area shade_measure asks for
+ * (so ASan sees a byte past it). Checked: a mesh the render takes passes shade_mesh_check; shade_render succeeds in
  * the measured bytes; the sink gets each row once, in order, at the frame's width; and the
  * frame is byte for byte the same with the mesh's stored face normals and plane offsets
  * (which find back faces ahead) as without them. Under UBSan any undefined step stops it. */
@@ -136,22 +136,27 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     m.vertex_count = nv;
     m.polygon_count = np;
 
-    shade_object o;
-    memset(&o, 0, sizeof o);
-    o.mesh = &m;
-    const uint32_t t1 = take(&r, 2), t2 = take(&r, 2), t3 = take(&r, 2);
-    shade_mat3 a = shade_mat3_rotate(0, t1 << 4), b = shade_mat3_rotate(1, t2 << 4), c3 = shade_mat3_rotate(2, t3 << 4);
-    shade_mat3 ab = shade_mat3_mul(&a, &b);
-    o.model.rot = shade_mat3_mul(&ab, &c3);
-    o.model.scale = (shade_q16)(1 + take(&r, 3));
-    o.model.move.x = (int32_t)take(&r, 4) >> (take(&r, 1) % 24);
-    o.model.move.y = (int32_t)take(&r, 4) >> (take(&r, 1) % 24);
-    o.model.move.z = -(int32_t)(take(&r, 4) >> (take(&r, 1) % 24 + 1));
-    o.material.colour.r = (shade_q16)take(&r, 3), o.material.colour.g = (shade_q16)take(&r, 3);
-    o.material.colour.b = (shade_q16)take(&r, 3);
-    o.material.ambient = (shade_q16)take(&r, 3), o.material.diffuse = (shade_q16)take(&r, 3);
-    o.material.specular = (shade_q16)take(&r, 3);
-    o.material.shininess = (uint16_t)take(&r, 2);
+    /* one to three objects of the mesh, each placed and lit by the bytes that follow */
+    shade_object o[3];
+    const unsigned no = 1 + (cfg >> 20 & 3) % 3;
+    memset(o, 0, sizeof o);
+    for (unsigned j = 0; j < no; j++) {
+        o[j].mesh = &m;
+        const uint32_t t1 = take(&r, 2), t2 = take(&r, 2), t3 = take(&r, 2);
+        shade_mat3 a = shade_mat3_rotate(0, t1 << 4), b = shade_mat3_rotate(1, t2 << 4),
+                   c3 = shade_mat3_rotate(2, t3 << 4);
+        shade_mat3 ab = shade_mat3_mul(&a, &b);
+        o[j].model.rot = shade_mat3_mul(&ab, &c3);
+        o[j].model.scale = (shade_q16)(1 + take(&r, 3));
+        o[j].model.move.x = (int32_t)take(&r, 4) >> (take(&r, 1) % 24);
+        o[j].model.move.y = (int32_t)take(&r, 4) >> (take(&r, 1) % 24);
+        o[j].model.move.z = -(int32_t)(take(&r, 4) >> (take(&r, 1) % 24 + 1));
+        o[j].material.colour.r = (shade_q16)take(&r, 3), o[j].material.colour.g = (shade_q16)take(&r, 3);
+        o[j].material.colour.b = (shade_q16)take(&r, 3);
+        o[j].material.ambient = (shade_q16)take(&r, 3), o[j].material.diffuse = (shade_q16)take(&r, 3);
+        o[j].material.specular = (shade_q16)take(&r, 3);
+        o[j].material.shininess = (uint16_t)take(&r, 2);
+    }
 
     shade_light L[SHADE_MAX_LIGHTS];
     const unsigned nl = take(&r, 1) % (SHADE_MAX_LIGHTS + 1);
@@ -163,8 +168,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     shade_scene s;
     memset(&s, 0, sizeof s);
-    s.objects = &o;
-    s.object_count = 1;
+    s.objects = o;
+    s.object_count = (uint8_t)no;
     s.lights = L;
     s.light_count = (uint8_t)nl;
     s.ambient.r = s.ambient.g = s.ambient.b = (shade_q16)take(&r, 3);
@@ -190,7 +195,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         shade_mesh m2 = m;
         m2.face_normals = fn;
         m2.face_offsets = fo;
-        o.mesh = &m2;
+        for (unsigned j = 0; j < no; j++)
+            o[j].mesh = &m2;
         cap c2 = {w, h, bpp, calloc((size_t)w * h, bpp), 0, 0};
         const shade_status s2 = go(&s, &t, &c2, &st2);
         if (s2 != SHADE_OK || memcmp(c1.img, c2.img, (size_t)w * h * bpp) != 0) {
@@ -198,7 +204,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             abort();
         }
         free(c2.img);
-        o.mesh = &m;
     } else if (s1 == SHADE_OK) {
         abort(); /* render took a mesh its check refuses */
     }
