@@ -207,7 +207,8 @@ typedef struct rec_head {
     uint16_t next;        /* the next record in the active list (or in the n-gon's edge list) */
     uint8_t kind;
     uint8_t object;
-    uint8_t clamp;        /* Gouraud: a vertex is near 0 or 255, keep spans in range */
+    uint8_t clamp;        /* keep spans in range: Gouraud, a vertex is near 0 or 255; any
+                             triangle, a gradient was cut to range (setup.c) */
     uint8_t plain;        /* a triangle inside the frame's columns and without the clamp: its
                              rows' spans need no cut and no clamp (span.c, tri_row) */
     int16_t y_last;       /* last row */

@@ -390,13 +390,8 @@ static void keep_between(uint32_t *a, uint32_t *da, int32_t n, int32_t lo, int32
     *da = n > 1 ? (uint32_t)(int32_t)((a1 - a0) / (n - 1)) : 0; /* rare: only when an end strayed */
 }
 
-static void keep_in_range(uint32_t *a, uint32_t *da, int32_t n, int32_t max)
-{
-    keep_between(a, da, n, 0, max);
-}
-
 /* Whether a Gouraud span's intensities lie in [0, full scale] at both its ends (v: fill's
- * form, with half a step added), so that keep_in_range would leave them as they are: most
+ * form, with half a step added), so that keep_between would leave them as they are: most
  * spans of a triangle near either end of the scale, which then take the common loop. */
 ALWAYS_INLINE int ends_in_range(const uint32_t *v, int32_t n, shade_format fmt)
 {
@@ -442,7 +437,7 @@ ALWAYS_INLINE void fill_body(frame *f, rowacc *acc, light_cache *lc, const rec_h
             c[0] = z, c[nv] = dz;
             for (unsigned k = 0; k < 3; k++) {
                 ca[k] = a[k] - HALF_STEP, cd[k] = da[k];
-                keep_in_range(&ca[k], &cd[k], n, f->chan_max[k]);
+                keep_between(&ca[k], &cd[k], n, 0, f->chan_max[k]);
                 ca[k] += HALF_STEP;
             }
             v = c, a = ca, da = cd;

@@ -350,13 +350,19 @@ static int16_t unit_q14(int32_t v)
 
 /* Inline in vertex_shade (the teapot's Gouraud frame -1.0 %, the micro:bit's 149.5 -> 149.0
  * instructions a covered pixel); flat's face normals call the copy below. */
+/* Whether a q2_14 normal is unit to within 2^-12 (its squared length in q4_28: each square is
+ * at most 2^30, so the sum fits unsigned). */
+PER_VERTEX int near_unit_q14(shade_vec3_q14 n)
+{
+    const uint32_t len2 = (uint32_t)(n.x * n.x) + (uint32_t)(n.y * n.y) + (uint32_t)(n.z * n.z);
+    return len2 > (1u << 28) - (1u << 17) && len2 < (1u << 28) + (1u << 17);
+}
+
 PER_VERTEX shade_vec3_q14 eye_normal(const objstate *o, shade_vec3_q14 n)
 {
     const shade_mat3 *r = &o->normal_rot;
     shade_vec3_q14 out;
-    /* q4_28; each square is at most 2^30, so the sum fits unsigned */
-    const uint32_t len2 = (uint32_t)(n.x * n.x) + (uint32_t)(n.y * n.y) + (uint32_t)(n.z * n.z);
-    if (o->rigid && len2 > (1u << 28) - (1u << 17) && len2 < (1u << 28) + (1u << 17)) {
+    if (o->rigid && near_unit_q14(n)) {
         out.x = unit_q14(rot_row_q30(r->m[0], n));
         out.y = unit_q14(rot_row_q30(r->m[1], n));
         out.z = unit_q14(rot_row_q30(r->m[2], n));
@@ -370,15 +376,13 @@ PER_VERTEX shade_vec3_q14 eye_normal(const objstate *o, shade_vec3_q14 n)
 }
 
 /* A mesh's own normal made unit, for the fast model in the mesh's space (lit_fast): most are
- * unit already (to the same length check as eye_normal's), and one that is not (a caller's
- * data: the length may be anything from 0 to 2 sqrt 3) would wrap phong_fast's squared
- * length or overflow its products. */
+ * unit already (eye_normal's check), and one that is not (a caller's data: the length may be
+ * anything from 0 to 2 sqrt 3) would wrap phong_fast's squared length or overflow its
+ * products. */
 PER_VERTEX shade_vec3_q14 object_normal(shade_vec3_q14 n)
 {
-    const uint32_t len2 = (uint32_t)(n.x * n.x) + (uint32_t)(n.y * n.y) + (uint32_t)(n.z * n.z); /* q4_28 */
-    if (len2 > (1u << 28) - (1u << 17) && len2 < (1u << 28) + (1u << 17))
-        return n;
-    shade_unit_q14(n.x, n.y, n.z, &n);
+    if (!near_unit_q14(n))
+        shade_unit_q14(n.x, n.y, n.z, &n);
     return n;
 }
 
